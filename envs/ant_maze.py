@@ -1,0 +1,161 @@
+"""The HIRO ant tasks AntMaze and AntPush on gymnasium's ``MujocoEnv``.
+
+Facts from REFERENCE.md ("The HIRO ant tasks"):
+
+- geometry: 8 x 8 cells, walls 4 high, cell (i, j) centred at ``(8 j - x0, 8 i - y0)`` so the ant
+  starts at (0, 0); targets AntMaze (0, 16), AntPush (0, 19);
+- ant: 8 motors with ctrl in [-30, 30] and gear 1, timestep 0.02 s, RK4, frame_skip 5;
+- observation (30,): ant qpos[:15] + qvel[:14] + [0.001 t], t = steps since reset; the AntPush
+  block is not observed;
+- reward: ``-||(x, y) - target||``; success: that distance <= 5;
+- reset: qpos += U(-0.1, 0.1), qvel += 0.1 N(0, 1) on the ant's joints only.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+from gymnasium import spaces, utils
+from gymnasium.envs.mujoco import MujocoEnv
+
+from envs.layouts import (
+    ANT_MAZE_MAP,
+    ANT_MAZE_TARGET,
+    ANT_PUSH_MAP,
+    ANT_PUSH_TARGET,
+    CELL_SIZE,
+    cell_xy,
+)
+from envs.model import ANT_XML, build_ant_maze_spec
+
+ANT_NQ = 15
+ANT_NV = 14
+SUCCESS_DISTANCE = 5.0
+TIME_SCALE = 0.001
+
+
+class AntMazeEnv(MujocoEnv, utils.EzPickle):
+    """HIRO's AntMaze: the ant walks from (0, 0) round a U-shaped maze to the target (0, 16).
+
+    Observation ``Box(30,)`` float64 (see module docstring), action ``Box(-30, 30, (8,))``.
+    ``info`` holds ``is_success`` (distance <= 5), ``distance``, ``x_position``, ``y_position``.
+
+    :param terminate_on_success: end the episode at the first successful step (HRAC / HRL2E
+        code). ``False`` gives HIRO's evaluation protocol, where success is judged at the last
+        step of a fixed-length episode.
+    :param reset_noise_scale: half-width of the uniform qpos noise and std of the Gaussian qvel
+        noise at reset (0.1 in HIRO).
+    :param render_mode: ``None``, ``"human"``, ``"rgb_array"`` or ``"depth_array"``.
+    :param width: rendered frame width.
+    :param height: rendered frame height.
+    """
+
+    metadata = {"render_modes": ["human", "rgb_array", "depth_array"], "render_fps": 10}
+
+    MAZE_MAP = ANT_MAZE_MAP
+    TARGET = ANT_MAZE_TARGET
+
+    goal_indices = (0, 1)
+    subgoal_bound = 10.0
+    cell_size = CELL_SIZE
+
+    def __init__(
+        self,
+        terminate_on_success: bool = True,
+        reset_noise_scale: float = 0.1,
+        render_mode: str | None = None,
+        width: int = 480,
+        height: int = 480,
+    ):
+        utils.EzPickle.__init__(self, terminate_on_success, reset_noise_scale, render_mode, width, height)
+        self.terminate_on_success = terminate_on_success
+        self.reset_noise_scale = reset_noise_scale
+        self.maze_map = [list(row) for row in self.MAZE_MAP]
+        self.target = np.array(self.TARGET, dtype=np.float64)
+        self._t = 0
+        observation_space = spaces.Box(-np.inf, np.inf, shape=(ANT_NQ + ANT_NV + 1,), dtype=np.float64)
+        MujocoEnv.__init__(
+            self,
+            ANT_XML,
+            frame_skip=5,
+            observation_space=observation_space,
+            render_mode=render_mode,
+            width=width,
+            height=height,
+            default_camera_config=self._camera_config(),
+        )
+
+    def cell_xy(self, i: int, j: int) -> np.ndarray:
+        """Centre (x, y), shape (2,), of maze cell (row ``i``, col ``j``)."""
+        return cell_xy(self.maze_map, i, j, self.cell_size)
+
+    def _camera_config(self) -> dict:
+        """A top-down free camera looking at the centre of the maze."""
+        rows, cols = len(self.MAZE_MAP), len(self.MAZE_MAP[0])
+        centre = (self.cell_xy(0, 0) + self.cell_xy(rows - 1, cols - 1)) / 2
+        return {
+            "lookat": np.array([centre[0], centre[1], 0.0]),
+            "distance": 1.6 * self.cell_size * max(rows, cols),
+            "elevation": -90.0,
+            "azimuth": 90.0,
+        }
+
+    def _initialize_simulation(self) -> tuple[mujoco.MjModel, mujoco.MjData]:
+        """Compile the maze model from the edited ant spec instead of loading ``ant.xml``."""
+        model = build_ant_maze_spec(self.MAZE_MAP, self.cell_size).compile()
+        model.vis.global_.offwidth = max(model.vis.global_.offwidth, self.width)
+        model.vis.global_.offheight = max(model.vis.global_.offheight, self.height)
+        return model, mujoco.MjData(model)
+
+    def step(self, action: np.ndarray):
+        """Apply ``action`` (8,) for ``frame_skip`` physics steps; return the gymnasium 5-tuple."""
+        self.do_simulation(action, self.frame_skip)
+        self._t += 1
+        info = self._get_info()
+        terminated = bool(self.terminate_on_success and info["is_success"])
+        if self.render_mode == "human":
+            self.render()
+        return self._get_obs(), -info["distance"], terminated, False, info
+
+    def reset_model(self) -> np.ndarray:
+        """Reset the ant's joints with noise (the block returns to its cell); return obs (30,)."""
+        qpos = self.init_qpos.copy()
+        qvel = self.init_qvel.copy()
+        scale = self.reset_noise_scale
+        qpos[:ANT_NQ] += self.np_random.uniform(low=-scale, high=scale, size=ANT_NQ)
+        qvel[:ANT_NV] += scale * self.np_random.standard_normal(ANT_NV)
+        self.set_state(qpos, qvel)
+        self._t = 0
+        return self._get_obs()
+
+    def _get_reset_info(self) -> dict:
+        """Same keys as the step ``info``."""
+        return self._get_info()
+
+    def _get_obs(self) -> np.ndarray:
+        """Ant qpos[:15], qvel[:14] and 0.001 * t, shape (30,)."""
+        return np.concatenate(
+            [self.data.qpos[:ANT_NQ], self.data.qvel[:ANT_NV], [TIME_SCALE * self._t]]
+        ).astype(np.float64)
+
+    def _get_info(self) -> dict:
+        """Torso position, distance to the target and ``is_success`` (distance <= 5)."""
+        x, y = self.data.qpos[0], self.data.qpos[1]
+        distance = float(np.hypot(x - self.target[0], y - self.target[1]))
+        return {
+            "is_success": distance <= SUCCESS_DISTANCE,
+            "distance": distance,
+            "x_position": float(x),
+            "y_position": float(y),
+        }
+
+
+class AntPushEnv(AntMazeEnv):
+    """HIRO's AntPush: a block at the ``"M"`` cell must be pushed aside to reach (0, 19).
+
+    The block slides in x and y, collides with the ant and the walls, and is not observed; the
+    ant keeps qpos[:15] / qvel[:14]. Same spaces, reward and info as :class:`AntMazeEnv`.
+    """
+
+    MAZE_MAP = ANT_PUSH_MAP
+    TARGET = ANT_PUSH_TARGET

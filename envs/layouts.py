@@ -1,0 +1,59 @@
+"""Maze layouts and cell geometry of the HIRO ant tasks.
+
+Facts from REFERENCE.md ("The HIRO ant tasks"): cells are listed row by row with ``1`` = wall,
+``0`` = free, ``"r"`` = start and ``"M"`` = movable block. Cells are 8 x 8 (maze_size_scaling 8)
+and the cell at (row i, col j) has its centre at ``x = 8 j - x0``, ``y = 8 i - y0`` where
+``(x0, y0)`` is the centre of the start cell, so the ant starts at (0, 0) and y grows with the row
+index (the opposite of gymnasium-robotics' convention).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+WALL = 1
+FREE = 0
+START = "r"
+BLOCK = "M"
+
+CELL_SIZE = 8.0
+WALL_HEIGHT = 4.0
+
+ANT_MAZE_MAP = [
+    [1, 1, 1, 1, 1],
+    [1, START, 0, 0, 1],
+    [1, 1, 1, 0, 1],
+    [1, 0, 0, 0, 1],
+    [1, 1, 1, 1, 1],
+]
+ANT_MAZE_TARGET = (0.0, 16.0)
+
+ANT_PUSH_MAP = [
+    [1, 1, 1, 1, 1],
+    [1, 0, START, 1, 1],
+    [1, 0, BLOCK, 0, 1],
+    [1, 1, 0, 1, 1],
+    [1, 1, 1, 1, 1],
+]
+ANT_PUSH_TARGET = (0.0, 19.0)
+
+
+def cells_of(maze_map: list[list], kind) -> list[tuple[int, int]]:
+    """Return the (row, col) indices of every cell of ``maze_map`` equal to ``kind``, row by row."""
+    return [(i, j) for i, row in enumerate(maze_map) for j, cell in enumerate(row) if cell == kind]
+
+
+def start_cell(maze_map: list[list]) -> tuple[int, int]:
+    """Return the (row, col) of the single start cell ``"r"`` of ``maze_map``."""
+    (cell,) = cells_of(maze_map, START)
+    return cell
+
+
+def cell_xy(maze_map: list[list], i: int, j: int, cell_size: float = CELL_SIZE) -> np.ndarray:
+    """Centre (x, y), shape (2,), of cell (row ``i``, col ``j``): ``(s j - x0, s i - y0)``.
+
+    ``(x0, y0)`` is the centre of the start cell in the same formula, so the start is (0, 0)
+    (REFERENCE.md, HIRO ant tasks).
+    """
+    i0, j0 = start_cell(maze_map)
+    return np.array([cell_size * (j - j0), cell_size * (i - i0)], dtype=np.float64)

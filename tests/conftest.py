@@ -1,0 +1,9 @@
+"""Test settings: one torch thread (small nets run ~20x faster on these CPUs) and EGL rendering."""
+
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import torch  # noqa: E402
+
+torch.set_num_threads(1)
