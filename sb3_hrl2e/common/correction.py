@@ -1,0 +1,91 @@
+"""HIRO's off-policy correction of high-level goals (HRL2E paper, Eq. 10 and Eq. 11).
+
+A stored high-level transition carries the states ``s_t .. s_{t+c}`` and low-level actions
+``a_t .. a_{t+c-1}`` of its segment. Before each high-level update its goal is replaced by the
+candidate that makes the stored actions most likely under the current low-level policy ``pi_u``.
+
+Candidates (REFERENCE.md, the HIRO/HRL2E code): the original goal, the achieved displacement
+``f(s_{t+c}) - f(s_t)``, and ``n_candidates - 2`` samples from ``N(f(s_{t+c}) - f(s_t),
+(0.5 * bound)^2)``, everything clipped to the goal range ``[-bound, bound]``. Each candidate is
+carried along the segment with the goal transition (Eq. 5), which telescopes to
+``g_i = g + f(s_t) - f(s_i)``. The whole mini-batch is scored with one batched actor forward over
+``batch x candidates x c`` inputs.
+"""
+
+from __future__ import annotations
+
+from typing import Callable, NamedTuple
+
+import torch as th
+
+
+class CorrectionResult(NamedTuple):
+    """``goals``: (B, G) corrected goals; ``changed``: (B,) True where a candidate other than the
+    original goal won."""
+
+    goals: th.Tensor
+    changed: th.Tensor
+
+
+def sample_candidate_goals(
+    goals: th.Tensor,
+    achieved: th.Tensor,
+    bound: th.Tensor,
+    n_candidates: int = 10,
+) -> th.Tensor:
+    """Candidate goals for Eq. 10/11.
+
+    :param goals: (B, G) the goals the high level emitted
+    :param achieved: (B, G) ``f(s_{t+c}) - f(s_t)``, the displacement actually achieved
+    :param bound: (G,) half-width of the goal range
+    :param n_candidates: total number of candidates (>= 2)
+    :return: (B, n_candidates, G): original goal first, then the displacement, then Gaussian samples
+    """
+    if n_candidates < 2:
+        raise ValueError(f"n_candidates must be >= 2 (original goal + achieved displacement), got {n_candidates}")
+    n_samples = n_candidates - 2
+    mean = achieved.unsqueeze(1)  # (B, 1, G)
+    samples = mean + 0.5 * bound * th.randn(goals.shape[0], n_samples, goals.shape[1], device=goals.device)
+    candidates = th.cat([goals.unsqueeze(1), mean, samples], dim=1)
+    return th.maximum(th.minimum(candidates, bound), -bound)
+
+
+def off_policy_correction(
+    actor: Callable[[th.Tensor], th.Tensor],
+    states: th.Tensor,
+    actions: th.Tensor,
+    mask: th.Tensor,
+    goals: th.Tensor,
+    goal_indices: list[int],
+    bound: th.Tensor,
+    n_candidates: int = 10,
+) -> CorrectionResult:
+    """Relabel each goal with the candidate that best explains the segment's actions (Eq. 11).
+
+    :param actor: the fixed low-level policy ``pi_u``: maps (N, S + G) to (N, A) normalised actions
+    :param states: (B, c + 1, S) the segment's states ``s_t .. s_{t+c}`` (padded after its end)
+    :param actions: (B, c, A) the normalised actions ``a_t .. a_{t+c-1}`` (padded after its end)
+    :param mask: (B, c) True for the steps that belong to the segment (a segment that met the end of
+        an episode is shorter than c); the last valid state is ``states[b, mask[b].sum()]``
+    :param goals: (B, G) the stored goals
+    :param goal_indices: the positions of f(s) in the state
+    :param bound: (G,) half-width of the goal range
+    :param n_candidates: number of candidates, 10 in HIRO and HRL2E
+    :return: corrected goals and which ones changed
+    """
+    batch, c, _ = actions.shape
+    positions = states[..., goal_indices]  # (B, c + 1, G)
+    lengths = mask.sum(dim=1)  # (B,)
+    final_positions = positions[th.arange(batch, device=states.device), lengths]
+    candidates = sample_candidate_goals(goals, final_positions - positions[:, 0], bound, n_candidates)
+    # Eq. 5 applied along the segment: g_i = g + f(s_t) - f(s_i), for i = t .. t+c-1.
+    offsets = positions[:, :1] - positions[:, :c]  # (B, c, G)
+    goal_seq = candidates.unsqueeze(2) + offsets.unsqueeze(1)  # (B, n_cand, c, G)
+    state_seq = states[:, None, :c].expand(-1, n_candidates, -1, -1)  # (B, n_cand, c, S)
+    inputs = th.cat([state_seq, goal_seq], dim=-1).reshape(batch * n_candidates * c, -1)
+    predicted = actor(inputs).view(batch, n_candidates, c, -1)  # (B, n_cand, c, A)
+    # Eq. 11: 1/2 sum_i ||a_i - pi_u(s_i, g_i)||^2 over the valid steps of the segment.
+    errors = 0.5 * ((actions.unsqueeze(1) - predicted) ** 2).sum(dim=-1)  # (B, n_cand, c)
+    errors = (errors * mask.unsqueeze(1)).sum(dim=-1)  # (B, n_cand)
+    best = errors.argmin(dim=1)
+    return CorrectionResult(candidates[th.arange(batch, device=states.device), best], best != 0)

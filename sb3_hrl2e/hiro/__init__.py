@@ -1,0 +1,3 @@
+from sb3_hrl2e.hiro.hiro import HIRO
+
+__all__ = ["HIRO"]
