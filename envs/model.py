@@ -26,8 +26,9 @@ FLOOR_CONTYPE, FLOOR_CONAFFINITY = 4, 1
 WALL_CONTYPE, WALL_CONAFFINITY = 1, 3
 BLOCK_CONTYPE, BLOCK_CONAFFINITY = 2, 1
 
-# deviation: HIRO's block (mass 2e-4) rubs on the floor; ours floats just on it and is slowed by
-# viscous joint damping instead, which keeps RK4 at dt 0.02 stable. It is slightly smaller than
+# deviation: HIRO's block (mass 2e-4) rubs on the floor; ours stands on it without contact (see
+# the collision bits) and is slowed by viscous joint damping instead, which keeps RK4 at dt 0.02
+# stable. It is slightly smaller than
 # a cell so it does not catch on the corners of neighbouring walls.
 BLOCK_MASS = 0.5
 BLOCK_DAMPING = 1.0
