@@ -7,6 +7,8 @@ import numpy as np
 class PointEnv(gym.Env):
     """A point in the plane: obs ``(x, y, t / 100)``, action in [-1, 1]^2 moves it by ``0.5 * a``.
 
+    Starts uniformly within ``start_noise`` of the origin.
+
     Reward ``-||(x, y) - target||``; success within 0.5 of the target ends the episode. The
     unwrapped env exposes ``goal_indices`` and ``subgoal_bound`` like the HIRO tasks.
     """
@@ -14,18 +16,19 @@ class PointEnv(gym.Env):
     goal_indices = (0, 1)
     subgoal_bound = 2.0
 
-    def __init__(self, target=(3.0, 0.0), max_episode_steps=50):
+    def __init__(self, target=(3.0, 0.0), max_episode_steps=50, start_noise=0.1):
         self.observation_space = gym.spaces.Box(-np.inf, np.inf, (3,), np.float32)
         self.action_space = gym.spaces.Box(-1.0, 1.0, (2,), np.float32)
         self.target = np.asarray(target, dtype=np.float32)
         self.max_episode_steps = max_episode_steps
+        self.start_noise = start_noise
 
     def _obs(self):
         return np.array([*self.position, self.t / 100.0], dtype=np.float32)
 
     def reset(self, seed=None, options=None):
         super().reset(seed=seed)
-        self.position = self.np_random.uniform(-0.1, 0.1, 2).astype(np.float32)
+        self.position = self.np_random.uniform(-self.start_noise, self.start_noise, 2).astype(np.float32)
         self.t = 0
         return self._obs(), {}
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections import deque
 from typing import Any, ClassVar, Optional, TypeVar, Union
 
 import gymnasium as gym
@@ -334,6 +335,7 @@ class HRL2E(OffPolicyAlgorithm):
         self._new_segment()
         self._n_high_level_updates = 0
         self._member_counts = np.zeros(self.n_low_level_policies, dtype=np.int64)
+        self._intrinsic_returns: deque[float] = deque(maxlen=self._stats_window_size)
 
     # ----- Algorithm 1, lines 2-18: acting and storing -----
 
@@ -342,6 +344,7 @@ class HRL2E(OffPolicyAlgorithm):
         self._segment_states = np.zeros((self.c + 1, self.state_dim), dtype=np.float32)
         self._segment_actions = np.zeros((self.c, self.action_space.shape[0]), dtype=np.float32)
         self._segment_reward = 0.0
+        self._segment_intrinsic_return = 0.0
         self._segment_length = 0
 
     def _sample_action(self, learning_starts: int, action_noise: Any = None, n_envs: int = 1) -> tuple[np.ndarray, np.ndarray]:
@@ -405,6 +408,7 @@ class HRL2E(OffPolicyAlgorithm):
         self._segment_states[self._segment_length] = next_state[0]
         self._segment_actions[self._segment_length - 1] = buffer_action[0]
         self._segment_reward += float(reward[0])
+        self._segment_intrinsic_return += float(low_reward[0])
         if dones[0] or self._segment_length == self.c:
             self._end_segment(next_obs[0], terminated)
         if dones[0]:
@@ -414,6 +418,7 @@ class HRL2E(OffPolicyAlgorithm):
     def _end_segment(self, final_obs: np.ndarray, terminated: bool) -> None:
         """Store the high-level transition (line 11) and the gate sample (line 12) of a finished segment."""
         bound = np.asarray(self.goal_bound, dtype=np.float32)
+        self._intrinsic_returns.append(self._segment_intrinsic_return)
         self.high_level_replay_buffer.add(
             self._segment_obs,
             self._segment_goal / bound,
@@ -462,6 +467,8 @@ class HRL2E(OffPolicyAlgorithm):
         self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
         for key, values in logs.items():
             self.logger.record(key, float(np.mean(values)))
+        if self._intrinsic_returns:
+            self.logger.record("rollout/low_level_intrinsic_return", float(np.mean(self._intrinsic_returns)))
         chosen = self._member_counts / max(1, self._member_counts.sum())
         for k, fraction in enumerate(chosen):
             self.logger.record(f"train/low/member_{k}_chosen", float(fraction))
@@ -495,7 +502,7 @@ class HRL2E(OffPolicyAlgorithm):
             q = policy.low_level_q(inputs, target=True).view(2, k, k, batch)  # twin, critic k, batch j, sample
             min_q = q.min(dim=0).values  # (K critics, K batches, B)
             target_q = min_q.mean(dim=0)  # Eq. 12: mean over the K members -> (K batches, B)
-            spread = min_q.std(dim=0).mean()
+            spread = min_q.std(dim=0, correction=0).mean()
         else:
             flat_obs = next_obs.reshape(-1, next_obs.shape[-1])  # (N, D) every member's batch
             next_actions = policy.low_level_actor_target(flat_obs)  # (K, N, A): actor k on every batch
@@ -506,7 +513,7 @@ class HRL2E(OffPolicyAlgorithm):
             inputs = th.cat([flat_obs.expand(k, -1, -1), next_actions], dim=-1)
             min_q = policy.low_level_q(inputs, target=True).min(dim=0).values  # (K critics, N)
             target_q = min_q.mean(dim=0).view(next_obs.shape[:-1])  # Eq. 12: mean over the K members
-            spread = min_q.std(dim=0).mean()
+            spread = min_q.std(dim=0, correction=0).mean()
         return rewards + (1 - dones) * self.gamma * target_q, spread
 
     def _train_low_level(self, batch_size: int) -> dict[str, float]:
@@ -657,6 +664,8 @@ class HRL2E(OffPolicyAlgorithm):
             "_segment_states",
             "_segment_actions",
             "_segment_reward",
+            "_segment_intrinsic_return",
+            "_intrinsic_returns",
             "_segment_length",
         ]
 

@@ -1,0 +1,67 @@
+"""Everything round-trips through one .zip and the replay-buffer file; learning continues after load."""
+
+import numpy as np
+import pytest
+import torch as th
+
+from sb3_hrl2e import HIRO, HRL2E
+from tests.toy_env import PointEnv
+
+SMALL = dict(policy_kwargs=dict(net_arch=[16, 16]), learning_starts=50, gate_learning_starts=80, batch_size=16,
+             gate_batch_size=16, c=4, seed=0)
+
+
+def rollout_actions(model, n_steps=200):
+    """Deterministic actions over ``n_steps`` of a fixed-seed episode sequence."""
+    env = PointEnv()
+    obs, _ = env.reset(seed=5)
+    state, start, actions = None, np.ones(1, dtype=bool), []
+    for _ in range(n_steps):
+        action, state = model.predict(obs[None], state=state, episode_start=start, deterministic=True)
+        actions.append(action[0])
+        obs, _, terminated, truncated, _ = env.step(action[0])
+        start = np.array([terminated or truncated])
+        if start[0]:
+            obs, _ = env.reset()
+    return np.array(actions)
+
+
+@pytest.mark.parametrize("algo", [HRL2E, HIRO])
+def test_save_load_same_actions_and_every_network(algo, tmp_path):
+    model = algo(PointEnv(), **SMALL)
+    model.learn(300)
+    model.save(tmp_path / "agent")
+    loaded = algo.load(tmp_path / "agent.zip", env=PointEnv())
+    np.testing.assert_array_equal(rollout_actions(model), rollout_actions(loaded))
+    for (name, a), (_, b) in zip(model.policy.state_dict().items(), loaded.policy.state_dict().items()):
+        th.testing.assert_close(a, b, msg=name)
+    for name in loaded._get_torch_save_params()[0][1:]:
+        opt_a = model.policy.get_submodule(name.split(".")[1]).optimizer.state_dict()
+        opt_b = loaded.policy.get_submodule(name.split(".")[1]).optimizer.state_dict()
+        for sa, sb in zip(opt_a["state"].values(), opt_b["state"].values()):
+            th.testing.assert_close(sa["exp_avg"], sb["exp_avg"])
+    assert loaded.num_timesteps == 300 and loaded.n_low_level_policies == model.n_low_level_policies
+    loaded.learn(100, reset_num_timesteps=False)
+    assert loaded.num_timesteps == 400 and loaded.replay_buffer.size() == 100  # buffers are not in the zip
+
+
+def test_replay_buffers_round_trip(tmp_path):
+    model = HRL2E(PointEnv(), **SMALL)
+    model.learn(200)
+    model.save_replay_buffer(tmp_path / "buffers")
+    other = HRL2E(PointEnv(), **SMALL)
+    other.load_replay_buffer(tmp_path / "buffers.pkl")
+    np.testing.assert_array_equal(other.replay_buffer.observations, model.replay_buffer.observations)
+    np.testing.assert_array_equal(other.high_level_replay_buffer.states, model.high_level_replay_buffer.states)
+    np.testing.assert_array_equal(other.gate_replay_buffer.scores, model.gate_replay_buffer.scores)
+    assert other.high_level_replay_buffer.size() == model.high_level_replay_buffer.size() >= 50
+    assert other.gate_replay_buffer.sizes.sum() == model.high_level_replay_buffer.size()
+    other.learn(50)
+
+
+def test_replay_buffer_of_another_ensemble_size_is_rejected(tmp_path):
+    model = HRL2E(PointEnv(), **SMALL)
+    model.learn(60)
+    model.save_replay_buffer(tmp_path / "buffers.pkl")
+    with pytest.raises(ValueError, match="saved with n_low_level_policies=3, but this model has n_low_level_policies=1"):
+        HIRO(PointEnv(), **SMALL).load_replay_buffer(tmp_path / "buffers.pkl")
