@@ -1,0 +1,69 @@
+"""rl-baselines3-zoo's ``enjoy`` (or, with ``--record``, ``record_video``) for HRL2E and HIRO.
+
+    python -m sb3_hrl2e.enjoy --algo hrl2e --env hrl2e/AntMaze-v0 -f logs --exp-id 0 --load-best
+    MUJOCO_GL=egl python -m sb3_hrl2e.enjoy --record --algo hrl2e --env AntMaze -f logs -n 1000
+
+Every option of ``python -m rl_zoo3.enjoy`` / ``rl_zoo3.record_video`` works; ``--algo`` defaults
+to ``hrl2e`` and is checked, ``--env`` accepts short names, ``-f`` defaults to ``logs`` and
+``--gym-packages envs`` is added (``record_video`` has no such option: ``envs`` is imported here).
+For videos with the target and subgoal drawn, see ``sb3-hrl2e video``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import runpy
+import sys
+from typing import Optional, Sequence
+
+
+def zoo_argv(argv: Sequence[str], record: bool = False) -> list[str]:
+    """The zoo's ``enjoy``/``record_video`` arguments for ``argv`` (``ValueError`` for a bad algo/env)."""
+    import envs
+    from sb3_hrl2e import zoo
+
+    parser = argparse.ArgumentParser(add_help=False)
+    parser.add_argument("--algo", default="hrl2e")
+    parser.add_argument("--env", default="hrl2e/AntMaze-v0")
+    parser.add_argument("-f", "--folder", default="logs")
+    parser.add_argument("--gym-packages", nargs="+", default=[])
+    known, rest = parser.parse_known_args(list(argv))
+    zoo.check_algo(known.algo)
+    out = [*rest, "--algo", known.algo, "--env", envs.resolve_env_id(known.env), "-f", known.folder]
+    if not record:
+        out += ["--gym-packages", "envs", *[p for p in known.gym_packages if p != "envs"]]
+    return out
+
+
+def main(argv: Optional[Sequence[str]] = None) -> None:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    record = "--record" in argv
+    argv = [a for a in argv if a != "--record"]
+    if "-h" in argv or "--help" in argv:
+        print(__doc__)
+        new_argv = argv
+    else:
+        try:
+            new_argv = zoo_argv(argv, record=record)
+        except ValueError as error:
+            raise SystemExit(f"error: {error}") from None
+    import envs  # noqa: F401  (registers our ids for record_video, which has no --gym-packages)
+    from sb3_hrl2e import zoo
+
+    zoo.register_algorithms()
+    import rl_zoo3.enjoy
+
+    old_argv = sys.argv
+    sys.argv = ["sb3_hrl2e.enjoy", *new_argv]
+    try:
+        if record:
+            # record_video is a script: run it as __main__ (it reads the shared rl_zoo3.ALGOS)
+            runpy.run_module("rl_zoo3.record_video", run_name="__main__")
+        else:
+            rl_zoo3.enjoy.enjoy()
+    finally:
+        sys.argv = old_argv
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,81 @@
+"""rl-baselines3-zoo's ``train`` with HRL2E and HIRO registered and our configs as the default.
+
+    python -m sb3_hrl2e.train --algo hrl2e --env hrl2e/AntMaze-v0 --seed 0 -n 200000 \
+        --eval-freq 10000 --eval-episodes 20 --save-freq 100000 --progress
+
+Every option of ``python -m rl_zoo3.train`` works (``-i`` to continue, ``-params`` overrides,
+``--tensorboard-log``, ``-optimize``, ...). What this launcher adds before handing over:
+
+- ``--algo`` defaults to ``hrl2e`` and must be one of :data:`sb3_hrl2e.zoo.ALGORITHMS`;
+- ``--env`` (default ``hrl2e/AntMaze-v0``) goes through :func:`envs.resolve_env_id`, so short names
+  (``AntMaze``, ``AntMaze-v0``) and gymnasium-robotics ids work; the zoo names the run folder
+  ``logs/<algo>/<env id with / replaced by ->_<run>/``, e.g. ``logs/hrl2e/hrl2e-AntMaze-v0_1/``;
+- ``--conf-file`` defaults to ``zoo_configs/<algo>.yml``, ``--gym-packages`` always includes ``envs``;
+- every key of the config file and of ``-params`` is checked against the algorithm's constructor.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import Optional, Sequence
+
+DEFAULT_ENV = "hrl2e/AntMaze-v0"
+
+
+def _pre_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(add_help=False)
+    parser.add_argument("--algo", default="hrl2e")
+    parser.add_argument("--env", default=DEFAULT_ENV)
+    parser.add_argument("-conf", "--conf-file", default=None)
+    parser.add_argument("--gym-packages", nargs="+", default=[])
+    parser.add_argument("-params", "--hyperparams", nargs="+", default=None)
+    return parser
+
+
+def zoo_argv(argv: Sequence[str]) -> list[str]:
+    """The zoo's ``train`` arguments for our launcher's ``argv``; raises ``ValueError`` for an
+    unknown algorithm, environment or hyperparameter key (naming the accepted ones)."""
+    import envs
+    from sb3_hrl2e import zoo
+
+    known, rest = _pre_parser().parse_known_args(list(argv))
+    zoo.check_algo(known.algo)
+    env_id = envs.resolve_env_id(known.env)
+    conf = known.conf_file or str(zoo.config_path(known.algo))
+    if conf.endswith((".yml", ".yaml")):
+        zoo.check_config_file(known.algo, conf)
+    out = [*rest, "--algo", known.algo, "--env", env_id, "--conf-file", conf]
+    out += ["--gym-packages", "envs", *[p for p in known.gym_packages if p != "envs"]]
+    if known.hyperparams:
+        zoo.check_hyperparams(known.algo, {item.split(":", 1)[0]: None for item in known.hyperparams}, where="-params")
+        out += ["-params", *known.hyperparams]
+    return out
+
+
+def main(argv: Optional[Sequence[str]] = None) -> None:
+    """Register our algorithms and run ``rl_zoo3.train.train()`` on the rewritten arguments."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if "-h" in argv or "--help" in argv:
+        print(__doc__)
+        new_argv = argv
+    else:
+        try:
+            new_argv = zoo_argv(argv)
+        except (ValueError, FileNotFoundError) as error:
+            raise SystemExit(f"error: {error}") from None
+    from sb3_hrl2e import zoo
+
+    zoo.register_algorithms()
+    import rl_zoo3.train
+
+    old_argv = sys.argv
+    sys.argv = ["sb3_hrl2e.train", *new_argv]
+    try:
+        rl_zoo3.train.train()
+    finally:
+        sys.argv = old_argv
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,193 @@
+"""rl-baselines3-zoo integration: our algorithms, where their YAML configs live, and key checks.
+
+``ALGORITHMS`` is the one registry: the launcher copies it into ``rl_zoo3.ALGOS``, the CLI and
+the tests iterate over it. A new algorithm is one line here plus ``zoo_configs/<name>.yml``.
+
+The configs' source of truth is the top-level ``zoo_configs/`` folder of the repository. A checkout
+or ``pip install -e .`` reads it in place; a regular install ships it through setup.cfg's
+``[options.data_files]`` to ``<prefix>/share/sb3-hrl2e/zoo_configs/`` (see :func:`config_dir`).
+"""
+
+from __future__ import annotations
+
+import difflib
+import inspect
+import os
+import sys
+import sysconfig
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from sb3_hrl2e.hiro import HIRO
+from sb3_hrl2e.hrl2e import HRL2E
+
+ALGORITHMS: dict[str, type] = {"hrl2e": HRL2E, "hiro": HIRO}
+
+# Keys of a zoo YAML entry that rl_zoo3's ExperimentManager consumes itself (not constructor args).
+ZOO_KEYS = frozenset(
+    {
+        "n_timesteps",
+        "n_envs",
+        "normalize",
+        "normalize_kwargs",
+        "env_wrapper",
+        "vec_env_wrapper",
+        "callback",
+        "monitor_kwargs",
+        "env_kwargs",
+        "frame_stack",
+        "noise_type",
+        "noise_std",
+    }
+)
+
+CONFIG_DIR_ENV = "SB3_HRL2E_ZOO_CONFIGS"
+
+
+def config_dir() -> Path:
+    """The folder of the zoo YAML files.
+
+    In order: ``$SB3_HRL2E_ZOO_CONFIGS``; ``zoo_configs/`` next to this package (a checkout or an
+    editable install); ``share/sb3-hrl2e/zoo_configs`` under the install prefixes (a regular install).
+    """
+    candidates = []
+    if os.environ.get(CONFIG_DIR_ENV):
+        candidates.append(Path(os.environ[CONFIG_DIR_ENV]))
+    candidates.append(Path(__file__).resolve().parent.parent / "zoo_configs")
+    for prefix in {sys.prefix, sys.base_prefix, sysconfig.get_path("data")}:
+        candidates.append(Path(prefix) / "share" / "sb3-hrl2e" / "zoo_configs")
+    candidates.append(Path.home() / ".local" / "share" / "sb3-hrl2e" / "zoo_configs")
+    for candidate in candidates:
+        if candidate.is_dir() and any(candidate.glob("*.yml")):
+            return candidate
+    raise FileNotFoundError(f"zoo_configs/ not found; looked in {[str(c) for c in candidates]}")
+
+
+def config_files() -> list[Path]:
+    """Every YAML file in :func:`config_dir`, sorted by name."""
+    return sorted(config_dir().glob("*.yml"))
+
+
+def check_algo(algo: str) -> type:
+    """The class registered as ``algo``; ``ValueError`` naming the accepted ones otherwise."""
+    if algo not in ALGORITHMS:
+        raise ValueError(f"Unknown algorithm {algo!r}: expected one of {sorted(ALGORITHMS)}")
+    return ALGORITHMS[algo]
+
+
+def config_path(algo: str) -> Path:
+    """``zoo_configs/<algo>.yml``."""
+    check_algo(algo)
+    path = config_dir() / f"{algo}.yml"
+    if not path.is_file():
+        raise FileNotFoundError(f"no zoo config for {algo!r}: {path} does not exist")
+    return path
+
+
+def load_config(path: str | Path) -> dict[str, dict[str, Any]]:
+    """A zoo YAML file as ``{env_id: hyperparameters}``."""
+    with open(path) as f:
+        config = yaml.safe_load(f)
+    if not isinstance(config, dict) or not all(isinstance(v, dict) for v in config.values()):
+        raise ValueError(f"{path}: expected a mapping of env ids to mappings of hyperparameters")
+    return config
+
+
+def accepted_keys(algo_class: type) -> set[str]:
+    """Constructor arguments of ``algo_class`` (along its MRO when it forwards ``**kwargs``) and the zoo's keys."""
+    names: set[str] = set()
+    for cls in algo_class.__mro__:
+        if "__init__" not in vars(cls):
+            continue
+        params = inspect.signature(cls.__init__).parameters
+        names |= {n for n, p in params.items() if p.kind not in (p.VAR_KEYWORD, p.VAR_POSITIONAL)}
+        if not any(p.kind == p.VAR_KEYWORD for p in params.values()):
+            break
+    names -= {"self", "env", "_init_setup_model", "seed", "tensorboard_log", "verbose", "device"}
+    return names | ZOO_KEYS
+
+
+def check_hyperparams(algo: str, hyperparams: dict[str, Any], where: str = "") -> None:
+    """Raise ``ValueError`` naming any key that is neither a constructor argument of ``algo`` nor a
+    key the zoo consumes, with the closest accepted key and the full accepted list."""
+    accepted = accepted_keys(check_algo(algo))
+    for key in hyperparams:
+        if key not in accepted:
+            close = difflib.get_close_matches(key, accepted, n=1)
+            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            raise ValueError(
+                f"Unknown hyperparameter {key!r}{' in ' + where if where else ''} for {algo}{hint}; "
+                f"accepted keys: {sorted(accepted)}"
+            )
+
+
+def check_config_file(algo: str, path: str | Path) -> dict[str, dict[str, Any]]:
+    """Load a zoo YAML file and check every entry's keys (see :func:`check_hyperparams`)."""
+    config = load_config(path)
+    for env_id, hyperparams in config.items():
+        check_hyperparams(algo, hyperparams, where=f"{path} [{env_id}]")
+    return config
+
+
+def register_algorithms() -> None:
+    """Add :data:`ALGORITHMS` to ``rl_zoo3.ALGOS`` (one dict shared by ``rl_zoo3.train``,
+    ``exp_manager``, ``enjoy`` and ``record_video``; the first four of them is also pointed at it)."""
+    import rl_zoo3
+    import rl_zoo3.enjoy
+    import rl_zoo3.exp_manager
+    import rl_zoo3.train
+    import rl_zoo3.utils
+
+    rl_zoo3.ALGOS.update(ALGORITHMS)
+    for module in (rl_zoo3.utils, rl_zoo3.train, rl_zoo3.exp_manager, rl_zoo3.enjoy):
+        module.ALGOS = rl_zoo3.ALGOS
+
+
+def entry_for(config: dict[str, dict[str, Any]], env_id: str) -> dict[str, Any]:
+    """The zoo's lookup: the entry keyed by ``env_id``, else ``default``."""
+    if env_id in config:
+        return dict(config[env_id])
+    if "default" in config:
+        return dict(config["default"])
+    raise ValueError(f"no entry for {env_id!r} and no 'default' entry; entries: {sorted(config)}")
+
+
+def build_model(algo: str, env_id: str, hyperparams: dict[str, Any], **overrides: Any) -> Any:
+    """Build a model from one YAML entry the way the zoo does (zoo keys consumed, ``policy_kwargs``
+    strings eval'd, ``env_wrapper`` applied), with ``overrides`` on top (e.g. tiny nets in tests)."""
+    import gymnasium
+    from rl_zoo3.utils import get_wrapper_class
+
+    import envs
+
+    algo_class = check_algo(algo)
+    hyperparams = {**hyperparams, **overrides}
+    check_hyperparams(algo, hyperparams)
+    wrapper = get_wrapper_class(hyperparams)
+    env_kwargs = hyperparams.get("env_kwargs") or {}
+    kwargs = {k: v for k, v in hyperparams.items() if k not in ZOO_KEYS}
+    if isinstance(kwargs.get("policy_kwargs"), str):
+        kwargs["policy_kwargs"] = eval(kwargs["policy_kwargs"])
+    env = gymnasium.make(envs.resolve_env_id(env_id), **env_kwargs)
+    if wrapper is not None:
+        env = wrapper(env)
+    return algo_class(env=env, **kwargs)
+
+
+__all__ = [
+    "ALGORITHMS",
+    "ZOO_KEYS",
+    "accepted_keys",
+    "build_model",
+    "check_algo",
+    "check_config_file",
+    "check_hyperparams",
+    "config_dir",
+    "config_files",
+    "config_path",
+    "entry_for",
+    "load_config",
+    "register_algorithms",
+]

@@ -1,0 +1,44 @@
+# HIRO hyperparameters in rl-baselines3-zoo's format, keyed by gymnasium env id ("default" for any
+# other id). Every key is a HIRO (HRL2E) constructor argument or one the zoo consumes itself
+# (n_timesteps, env_wrapper, env_kwargs, monitor_kwargs, ...); tests/test_zoo.py builds a model
+# from each entry. Paper: Sec. V-A of the HRL2E paper, REFERENCE.md for the HIRO settings.
+
+# HIRO's AntMaze (target (0, 16), 1500-step training episodes)
+hrl2e/AntMaze-v0: &hiro_ant
+  n_timesteps: !!float 1e6
+  policy: MlpPolicy
+  n_low_level_policies: 1
+  c: 10
+  learning_rate: !!float 1e-3
+  actor_learning_rate: !!float 1e-4
+  buffer_size: 200000
+  learning_starts: 5000
+  batch_size: 100
+  tau: 0.005
+  gamma: 0.99
+  high_level_reward_scale: 0.1
+  policy_kwargs: "dict(net_arch=[300, 300])"
+  # the wrapper gives float32 observations and the goal space (raw float64 observations of a VecEnv
+  # fail in the gates' forward pass after gate_learning_starts)
+  env_wrapper: sb3_hrl2e.common.wrappers.GoalConditionedAntWrapper
+  monitor_kwargs: "dict(info_keywords=('is_success',))"
+
+# HIRO's AntPush (target (0, 19), 1000-step training episodes)
+hrl2e/AntPush-v0:
+  <<: *hiro_ant
+
+# gymnasium-robotics mazes: Dict observations go through the goal-conditioned wrapper; their info
+# has "success" (the wrapper adds "is_success" outside the zoo's Monitor, which the EvalCallback reads)
+AntMaze_UMaze-v5: &robotics_maze
+  <<: *hiro_ant
+  monitor_kwargs: "dict(info_keywords=('success',))"
+
+PointMaze_UMaze-v3:
+  <<: *robotics_maze
+  n_timesteps: !!float 3e5
+  learning_starts: 1000
+  policy_kwargs: "dict(net_arch=[64, 64])"
+
+default:
+  <<: *robotics_maze
+  monitor_kwargs: "dict()"
