@@ -84,3 +84,14 @@ def test_predict_carries_hierarchy_state_and_resets_on_episode_start():
     _, state3 = model.predict(obs, state=state2, episode_start=np.ones(1, dtype=bool), deterministic=True)
     assert state3.steps_left[0] == 4
     np.testing.assert_allclose(state3.goal, state.goal, atol=1e-6)  # same obs, fresh goal from the actor
+
+
+def test_zoo_style_vecenv_of_the_raw_task_trains_and_predicts():
+    # The zoo builds a VecEnv of the registered id without our wrapper; its observations are float64.
+    venv = DummyVecEnv([lambda: gym.make("hrl2e/AntMaze-v0")])
+    model = HRL2E(venv, learning_starts=50, **SMALL)
+    model.learn(120)
+    obs = venv.reset()
+    assert obs.dtype == np.float64
+    action, state = model.predict(obs, episode_start=np.ones(1, dtype=bool), deterministic=True)
+    assert action.shape == (1, 8) and np.abs(action).max() <= 30 and state.steps_left[0] == model.c - 1

@@ -4,15 +4,21 @@ A save goes to a temporary file in the target's folder, is flushed to disk, and 
 target only when complete (``os.replace`` is atomic on POSIX and Windows), so a process killed
 mid-save leaves the previous file as it was.
 
-Replay buffers are pickles (as in SB3): loading one runs code from the file, so only load buffers
-you trust.
+What loading trusts: an agent ``.zip`` (SB3's format) holds the networks and optimizer states as
+``.pth`` files, which SB3 reads with ``torch.load(..., weights_only=True)`` (no code runs), and a
+JSON ``data`` entry in which some values (the policy class, spaces, schedules) are cloudpickled:
+deserialising those runs code from the file. Replay buffers are pickles (as in SB3). So only load
+agents and buffers you trust; ``check_agent_zip`` rejects broken files and other algorithms'
+agents before anything is unpickled.
 """
 
 from __future__ import annotations
 
+import json
 import os
 import pathlib
 import tempfile
+import zipfile
 from typing import Any, BinaryIO, Callable, Union
 
 from stable_baselines3.common.save_util import load_from_pkl, save_to_pkl
@@ -81,3 +87,36 @@ def check_replay_buffers(path: Union[PathLike, BinaryIO], n_low_level_policies: 
                 f"replay buffers in {path} were saved with {key}={buffers[key]}, but this model has {key}={expected}"
             )
     return buffers
+
+
+def check_agent_zip(path: Union[PathLike, BinaryIO], algorithm_name: str) -> None:
+    """Check that ``path`` is a complete agent ``.zip`` saved by ``algorithm_name`` before loading it.
+
+    Reads only the archive's directory and its JSON ``data`` entry (nothing is unpickled).
+    Open files are not checked (SB3 reads them as they are).
+
+    :raises FileNotFoundError: no such file (with or without the ``.zip`` suffix)
+    :raises ValueError: not a zip, truncated or corrupt, or saved by another algorithm
+    """
+    if not isinstance(path, (str, os.PathLike)):
+        return
+    candidate = pathlib.Path(path)
+    if not candidate.exists():
+        candidate = _with_suffix(path, "zip")
+    if not candidate.exists():
+        raise FileNotFoundError(f"no agent file at {path} (nor {candidate})")
+    incomplete = f"{candidate} is not a complete agent archive (truncated, corrupt, or not written by {algorithm_name}.save())"
+    if not zipfile.is_zipfile(candidate):
+        raise ValueError(incomplete)
+    try:
+        with zipfile.ZipFile(candidate) as archive:
+            corrupt = archive.testzip()
+            data = json.loads(archive.read("data"))
+    except (zipfile.BadZipFile, KeyError, json.JSONDecodeError, EOFError) as error:
+        raise ValueError(f"{incomplete}: {error}") from error
+    if corrupt is not None:
+        raise ValueError(f"{incomplete}: entry {corrupt!r} fails its CRC check")
+    saved_by = data.get("algorithm_name")
+    if saved_by != algorithm_name:
+        hint = f"load it with {saved_by}.load()" if saved_by else "it was not saved by sb3-hrl2e"
+        raise ValueError(f"{candidate} holds a {saved_by or 'non-sb3-hrl2e'} agent, not {algorithm_name}: {hint}")

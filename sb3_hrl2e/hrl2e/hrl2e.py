@@ -19,8 +19,8 @@ from stable_baselines3.common.vec_env import VecEnv
 from sb3_hrl2e.common.buffers import GateDatabase, HighLevelReplayBuffer
 from sb3_hrl2e.common.correction import off_policy_correction
 from sb3_hrl2e.common.goals import gate_score, goal_transition, intrinsic_reward
-from sb3_hrl2e.common.io import atomic_save_replay_buffer, atomic_save_zip, check_replay_buffers
-from sb3_hrl2e.common.numerics import check_finite
+from sb3_hrl2e.common.io import atomic_save_replay_buffer, atomic_save_zip, check_agent_zip, check_replay_buffers
+from sb3_hrl2e.common.numerics import NonFiniteError, check_finite
 from sb3_hrl2e.common.wrappers import GoalConditionedAntWrapper, make_goal_conditioned_env
 from sb3_hrl2e.hrl2e.policies import HierarchyState, HRL2EPolicy
 
@@ -225,6 +225,7 @@ class HRL2E(OffPolicyAlgorithm):
             sde_support=False,
             supported_action_spaces=(gym.spaces.Box,),
         )
+        self.algorithm_name = type(self).__name__
         self.n_low_level_policies = n_low_level_policies
         self.c = c
         self.actor_learning_rate = actor_learning_rate
@@ -387,6 +388,11 @@ class HRL2E(OffPolicyAlgorithm):
         next_obs = new_obs.copy()
         if dones[0] and infos[0].get("terminal_observation") is not None:
             next_obs[0] = infos[0]["terminal_observation"]
+        if not (np.isfinite(reward).all() and np.isfinite(next_obs).all()):
+            raise NonFiniteError(
+                f"the environment returned a non-finite reward {reward.tolist()} or observation at step "
+                f"{self.num_timesteps}: training stopped before it reached the buffers"
+            )
         terminated = bool(dones[0]) and not infos[0].get("TimeLimit.truncated", False)
         state, next_state = self._last_obs[:, : self.state_dim], next_obs[:, : self.state_dim]
         position, next_position = state[:, self.goal_indices], next_state[:, self.goal_indices]
@@ -624,6 +630,16 @@ class HRL2E(OffPolicyAlgorithm):
         progress_bar: bool = False,
     ) -> SelfHRL2E:
         return super().learn(total_timesteps, callback, log_interval, tb_log_name, reset_num_timesteps, progress_bar)
+
+    @classmethod
+    def load(cls, path: Any, env: Optional[GymEnv] = None, device: Union[th.device, str] = "auto", **kwargs: Any):
+        """Load an agent saved by this class's ``save`` (see SB3's ``load`` for the other arguments).
+
+        The file is checked first (complete zip, saved by this algorithm); see ``sb3_hrl2e.common.io``
+        for what loading trusts.
+        """
+        check_agent_zip(path, cls.__name__)
+        return super().load(path, env=env, device=device, **kwargs)
 
     def save(self, path: Any, exclude: Any = None, include: Any = None) -> None:
         """Save everything (both levels, all K members with targets, the Gates, every optimizer) in

@@ -214,6 +214,7 @@ class HRL2EPolicy(BasePolicy):
         :param member_epsilon: probability of a uniformly random member instead of the Gates' argmax
         :return: normalised actions (n, A) and the new ``HierarchyState``
         """
+        obs = obs.float()
         n, device = obs.shape[0], obs.device
         k = self.n_low_level_policies
         s = obs[:, : self.state_dim]
