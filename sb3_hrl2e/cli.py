@@ -1,0 +1,169 @@
+"""The ``sb3-hrl2e`` command: ``train`` (rl-zoo launcher), ``evaluate``, ``plot``, ``video``.
+
+    sb3-hrl2e train --algo hrl2e --env hrl2e/AntMaze-v0 -n 10000 --progress
+    sb3-hrl2e evaluate logs/hrl2e/hrl2e-AntMaze-v0_1/hrl2e-AntMaze-v0.zip -n 20
+    sb3-hrl2e plot -f logs --env hrl2e/AntMaze-v0 --algos hrl2e hiro -o docs/fig3_antmaze
+    MUJOCO_GL=egl sb3-hrl2e video logs/hrl2e/hrl2e-AntMaze-v0_1/hrl2e-AntMaze-v0.zip -o antmaze.mp4
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+from pathlib import Path
+from typing import Any, Optional, Sequence
+
+import yaml
+
+HIRO_TASKS = ("hrl2e/AntMaze-v0", "hrl2e/AntPush-v0")
+
+
+def _infer_algo(path: Path) -> str:
+    """The algorithm of a model in the zoo's layout ``<folder>/<algo>/<env>_<run>/<file>.zip``."""
+    from sb3_hrl2e.zoo import ALGORITHMS
+
+    for part in reversed(path.resolve().parts[:-1]):
+        if part in ALGORITHMS:
+            return part
+    raise ValueError(f"cannot tell the algorithm of {path} from its folders: pass --algo, one of {sorted(ALGORITHMS)}")
+
+
+def _infer_env(path: Path) -> str:
+    """The env id in the zoo's ``args.yml`` next to a model (``<run>/<env name>/args.yml``)."""
+    for args_path in sorted(path.resolve().parent.glob("*/args.yml")):
+        with open(args_path) as f:
+            loaded = yaml.load(f, Loader=yaml.UnsafeLoader)
+        if loaded and loaded.get("env"):
+            return str(loaded["env"])
+    raise ValueError(f"no zoo args.yml next to {path} names the env: pass --env (e.g. hrl2e/AntMaze-v0)")
+
+
+def make_eval_env(env: str, max_episode_steps: Optional[int] = 500, **make_kwargs: Any):
+    """The evaluation env: HIRO's protocol on our tasks (``max_episode_steps`` 500, success at the
+    last step, so ``terminate_on_success=False``); other ids get only ``max_episode_steps``."""
+    import envs
+    from sb3_hrl2e.common.wrappers import make_goal_conditioned_env
+
+    env_id = envs.resolve_env_id(env)
+    if env_id in HIRO_TASKS:
+        make_kwargs.setdefault("terminate_on_success", False)
+    if max_episode_steps:
+        make_kwargs["max_episode_steps"] = max_episode_steps
+    return make_goal_conditioned_env(env_id, **make_kwargs)
+
+
+def load_model(path: str | os.PathLike, algo: Optional[str] = None):
+    """``(algo, model)`` of a saved ``.zip``; ``algo`` defaults to the one in its zoo folder path."""
+    from sb3_hrl2e import zoo
+
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"no model file {path}")
+    algo = algo or _infer_algo(path)
+    return algo, zoo.check_algo(algo).load(path, device="cpu")
+
+
+def evaluate(path: str | os.PathLike, algo: Optional[str] = None, env: Optional[str] = None, n_episodes: int = 20,
+             seed: int = 10_000, max_episode_steps: Optional[int] = 500, json_path: Optional[str] = None) -> dict:
+    """Deterministic success rate and return over ``n_episodes``; printed, written as JSON
+    (default: ``<model>.evaluation.json``), and returned as a dict."""
+    from sb3_hrl2e.common.evaluation import evaluate_success
+
+    path = Path(path)
+    algo, model = load_model(path, algo)
+    env = env or _infer_env(path)
+    eval_env = make_eval_env(env, max_episode_steps)
+    result = evaluate_success(model, eval_env, n_episodes=n_episodes, seed=seed, deterministic=True)
+    eval_env.close()
+    report = {
+        "model": str(path), "algo": algo, "env": env, "n_episodes": n_episodes, "max_episode_steps": max_episode_steps,
+        "seed": seed, "success_rate": result.success_rate, "mean_return": result.mean_return,
+        "successes": result.successes, "returns": result.returns,
+    }
+    json_path = json_path or str(path.with_suffix(".evaluation.json"))
+    with open(json_path, "w") as f:
+        json.dump(report, f, indent=2)
+    print(f"{algo} on {env}, {n_episodes} deterministic episodes of at most {max_episode_steps} steps: "
+          f"success rate {result.success_rate:.2f}, mean return {result.mean_return:.1f} (written to {json_path})")
+    return report
+
+
+def video(path: str | os.PathLike, out: str, algo: Optional[str] = None, env: Optional[str] = None,
+          n_steps: int = 500, seed: int = 0, fps: int = 30) -> int:
+    """Record one deterministic episode of a saved model with the target and subgoal markers."""
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    from sb3_hrl2e.video import record_episode
+
+    path = Path(path)
+    algo, model = load_model(path, algo)
+    env = env or _infer_env(path)
+    render_env = make_eval_env(env, n_steps, render_mode="rgb_array")
+    n_frames = record_episode(model, render_env, out, n_steps=n_steps, seed=seed, fps=fps)
+    render_env.close()
+    print(f"wrote {out} ({n_frames} frames)")
+    return n_frames
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from sb3_hrl2e.zoo import ALGORITHMS
+
+    parser = argparse.ArgumentParser(prog="sb3-hrl2e", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = parser.add_subparsers(dest="command", required=True)
+    sub.add_parser("train", help="rl-zoo's train with our algorithms and configs (every rl_zoo3.train option)", add_help=False)
+
+    ev = sub.add_parser("evaluate", help="success rate and return of a saved .zip")
+    ev.add_argument("model", help="a saved .zip")
+    ev.add_argument("--algo", help=f"one of {sorted(ALGORITHMS)} (default: from the zoo folder path)")
+    ev.add_argument("--env", help="env id or short name (default: from the zoo's args.yml next to the model)")
+    ev.add_argument("-n", "--n-episodes", type=int, default=20)
+    ev.add_argument("--seed", type=int, default=10_000, help="seed of the first episode")
+    ev.add_argument("--max-episode-steps", type=int, default=500, help="HIRO's evaluation horizon (0: the env's)")
+    ev.add_argument("--json", help="where to write the result (default: <model>.evaluation.json)")
+
+    pl = sub.add_parser("plot", help="Fig. 3: success rate vs steps from the zoo's evaluations.npz")
+    pl.add_argument("-f", "--folder", default="logs", help="the zoo's log folder")
+    pl.add_argument("--env", default="hrl2e/AntMaze-v0")
+    pl.add_argument("--algos", nargs="+", default=sorted(ALGORITHMS))
+    pl.add_argument("-o", "--out", default="success_rate", help="output path without suffix (.png and .svg)")
+    pl.add_argument("--title")
+
+    vi = sub.add_parser("video", help="MP4/GIF of an episode with target and subgoal markers")
+    vi.add_argument("model", help="a saved .zip")
+    vi.add_argument("-o", "--out", default="episode.mp4", help=".mp4 or .gif")
+    vi.add_argument("--algo")
+    vi.add_argument("--env")
+    vi.add_argument("-n", "--n-steps", type=int, default=500)
+    vi.add_argument("--seed", type=int, default=0)
+    vi.add_argument("--fps", type=int, default=30)
+    return parser
+
+
+def main(argv: Optional[Sequence[str]] = None) -> None:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv and argv[0] == "train":
+        from sb3_hrl2e.train import main as train_main
+
+        return train_main(argv[1:])
+    args = build_parser().parse_args(argv)
+    try:
+        if args.command == "evaluate":
+            evaluate(args.model, args.algo, args.env, args.n_episodes, args.seed, args.max_episode_steps or None, args.json)
+        elif args.command == "plot":
+            from sb3_hrl2e import zoo
+            from sb3_hrl2e.plots import plot_success
+
+            import envs
+
+            for algo in args.algos:
+                zoo.check_algo(algo)
+            plot_success(args.folder, envs.resolve_env_id(args.env), args.algos, args.out, args.title)
+        elif args.command == "video":
+            video(args.model, args.out, args.algo, args.env, args.n_steps, args.seed, args.fps)
+    except (ValueError, FileNotFoundError) as error:
+        raise SystemExit(f"error: {error}") from None
+
+
+if __name__ == "__main__":
+    main()
