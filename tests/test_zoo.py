@@ -1,0 +1,96 @@
+"""rl-zoo integration: every YAML entry builds a model, the launcher trains in the zoo's layout,
+and bad algorithms, envs and keys fail with messages naming the accepted values."""
+
+import json
+
+import pytest
+import yaml
+
+from sb3_hrl2e import train, zoo
+from sb3_hrl2e.cli import main as cli_main
+
+# tiny overrides so a build is fast; the YAML keys themselves are still checked
+TINY = dict(policy_kwargs="dict(net_arch=[32, 32])", buffer_size=100)
+# a few hundred steps of training through the zoo
+TINY_PARAMS = [
+    "learning_starts:100", "gate_learning_starts:150", "batch_size:16", "gate_batch_size:16",
+    "buffer_size:1000", 'policy_kwargs:"dict(net_arch=[32, 32])"',
+]
+DEFAULT_ENV = "hrl2e/AntMaze-v0"
+
+
+def _entries():
+    for path in zoo.config_files():
+        for env_id in zoo.load_config(path):
+            yield pytest.param(path.stem, env_id, id=f"{path.stem}-{env_id}")
+
+
+def test_every_config_file_has_a_registered_algorithm():
+    stems = [p.stem for p in zoo.config_files()]
+    assert set(stems) >= {"hrl2e", "hiro"}
+    assert set(stems) <= set(zoo.ALGORITHMS), f"YAML files without an algorithm: {set(stems) - set(zoo.ALGORITHMS)}"
+
+
+@pytest.mark.parametrize("algo, env_id", list(_entries()))
+def test_every_yaml_entry_builds_a_model(algo, env_id):
+    entry = zoo.load_config(zoo.config_path(algo))[env_id]
+    zoo.check_hyperparams(algo, entry, where=env_id)
+    model = zoo.build_model(algo, DEFAULT_ENV if env_id == "default" else env_id, entry, **TINY)
+    assert isinstance(model, zoo.ALGORITHMS[algo])
+    assert {"n_timesteps", "policy"} <= set(entry) or env_id == "default"
+
+
+def test_paper_entries_have_paper_budget_and_log_success():
+    for algo in ("hrl2e", "hiro"):
+        config = zoo.load_config(zoo.config_path(algo))
+        for env_id in ("hrl2e/AntMaze-v0", "hrl2e/AntPush-v0"):
+            assert config[env_id]["n_timesteps"] == 1e6
+            assert "is_success" in config[env_id]["monitor_kwargs"]
+    assert zoo.load_config(zoo.config_path("hrl2e"))["hrl2e/AntMaze-v0"]["n_low_level_policies"] == 3
+
+
+def test_yaml_key_typo_names_the_key_and_the_accepted_ones(tmp_path):
+    conf = tmp_path / "bad.yml"
+    conf.write_text(yaml.safe_dump({DEFAULT_ENV: {"n_timesteps": 100, "lerning_rate": 1e-3}}))
+    with pytest.raises(ValueError, match=r"'lerning_rate'.*did you mean 'learning_rate'.*accepted keys"):
+        zoo.check_config_file("hrl2e", conf)
+    with pytest.raises(SystemExit, match="lerning_rate"):
+        train.main(["--algo", "hrl2e", "--env", DEFAULT_ENV, "--conf-file", str(conf)])
+    with pytest.raises(SystemExit, match=r"'bach_size'.*batch_size"):
+        train.main(["--algo", "hiro", "-params", "bach_size:10"])
+
+
+def test_unknown_algo_and_env_name_the_accepted_ones():
+    with pytest.raises(SystemExit, match=r"'td4'.*\['hiro', 'hrl2e'"):
+        train.main(["--algo", "td4", "--env", DEFAULT_ENV])
+    with pytest.raises(SystemExit, match=r"'AntMase'.*AntMaze"):
+        train.main(["--algo", "hrl2e", "--env", "AntMase"])
+
+
+def test_launcher_rewrites_arguments_for_the_zoo():
+    argv = train.zoo_argv(["--algo", "hiro", "--env", "AntPush", "-n", "10"])
+    assert argv[argv.index("--env") + 1] == "hrl2e/AntPush-v0"
+    assert argv[argv.index("--conf-file") + 1].endswith("hiro.yml")
+    assert "envs" in argv[argv.index("--gym-packages") + 1:]
+
+
+@pytest.mark.parametrize("algo", sorted(zoo.ALGORITHMS))
+def test_launcher_trains_in_zoo_layout_and_evaluate_prints_success(algo, tmp_path, capsys):
+    logs = tmp_path / "logs"
+    train.main([
+        "--algo", algo, "--env", "AntMaze", "-n", "300", "-f", str(logs), "--seed", "0",
+        "--eval-freq", "200", "--eval-episodes", "1", "--num-threads", "1",
+        "--env-kwargs", "max_episode_steps:100", "--eval-env-kwargs", "max_episode_steps:30",
+        "-params", *TINY_PARAMS,
+    ])
+    run = logs / algo / "hrl2e-AntMaze-v0_1"
+    model_path = run / "hrl2e-AntMaze-v0.zip"
+    assert model_path.is_file() and (run / "evaluations.npz").is_file()
+    assert (run / "hrl2e-AntMaze-v0" / "config.yml").is_file()
+    model = zoo.ALGORITHMS[algo].load(model_path)
+    assert model.num_timesteps == 300
+    capsys.readouterr()
+    cli_main(["evaluate", str(model_path), "-n", "1", "--max-episode-steps", "20", "--json", str(tmp_path / "e.json")])
+    assert "success rate" in capsys.readouterr().out
+    report = json.loads((tmp_path / "e.json").read_text())
+    assert report["algo"] == algo and report["env"] == "hrl2e/AntMaze-v0" and 0.0 <= report["success_rate"] <= 1.0
