@@ -1,0 +1,95 @@
+"""The ``sb3-hrl2e`` command: plot on a fixture of zoo evaluation logs, video, evaluate errors."""
+
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+
+from sb3_hrl2e import HRL2E
+from sb3_hrl2e.cli import main as cli_main
+from sb3_hrl2e.plots import load_success_curves, plot_success
+
+
+def _write_logs(folder, algo, env_name, seed, rates, episodes=4):
+    run = folder / algo / f"{env_name}_{seed + 1}"
+    run.mkdir(parents=True)
+    timesteps = np.arange(1, len(rates) + 1) * 10_000
+    successes = np.array([[i < round(r * episodes) for i in range(episodes)] for r in rates])
+    np.savez(run / "evaluations.npz", timesteps=timesteps, results=-np.ones((len(rates), episodes)),
+             ep_lengths=np.full((len(rates), episodes), 500), successes=successes)
+
+
+@pytest.fixture
+def logs(tmp_path):
+    folder = tmp_path / "logs"
+    _write_logs(folder, "hrl2e", "hrl2e-AntMaze-v0", 0, [0, 0.25, 0.5, 1.0])
+    _write_logs(folder, "hrl2e", "hrl2e-AntMaze-v0", 1, [0, 0.5, 0.75, 1.0, 1.0])  # longer: cut to 4
+    _write_logs(folder, "hiro", "hrl2e-AntMaze-v0", 0, [0, 0, 0.25, 0.5])
+    return folder
+
+
+def test_success_curves_are_cut_to_the_shortest_run(logs):
+    steps, rates = load_success_curves(logs, "hrl2e", "hrl2e/AntMaze-v0")
+    assert rates.shape == (2, 4) and list(steps) == [10_000, 20_000, 30_000, 40_000]
+    np.testing.assert_allclose(rates.mean(axis=0), [0, 0.375, 0.625, 1.0])
+
+
+def test_plot_writes_png_and_svg_with_one_line_per_algorithm(logs, tmp_path):
+    fig = plot_success(logs, "hrl2e/AntMaze-v0", ["hrl2e", "hiro"], tmp_path / "fig3")
+    assert len(fig.axes[0].get_lines()) == 2
+    assert (tmp_path / "fig3.png").stat().st_size > 1000 and (tmp_path / "fig3.svg").is_file()
+    assert (tmp_path / "fig3.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_plot_command(logs, tmp_path, capsys):
+    cli_main(["plot", "-f", str(logs), "--env", "AntMaze", "--algos", "hrl2e", "hiro", "-o", str(tmp_path / "p.png")])
+    assert (tmp_path / "p.png").is_file() and (tmp_path / "p.svg").is_file()
+    with pytest.raises(SystemExit, match=r"'td3'.*\['hiro', 'hrl2e'"):
+        cli_main(["plot", "-f", str(logs), "--algos", "td3"])
+    with pytest.raises(SystemExit, match="no evaluation logs"):
+        cli_main(["plot", "-f", str(tmp_path / "empty"), "--algos", "hrl2e"])
+
+
+@pytest.fixture(scope="module")
+def saved_model(tmp_path_factory):
+    path = tmp_path_factory.mktemp("model") / "hrl2e_antmaze.zip"
+    HRL2E("AntMaze", policy_kwargs=dict(net_arch=[32, 32]), buffer_size=100, seed=0).save(path)
+    return path
+
+
+def test_evaluate_errors_name_the_accepted_values(saved_model):
+    with pytest.raises(SystemExit, match=r"'hac2'.*\['hiro', 'hrl2e'"):
+        cli_main(["evaluate", str(saved_model), "--algo", "hac2", "--env", "AntMaze"])
+    with pytest.raises(SystemExit, match="pass --algo"):
+        cli_main(["evaluate", str(saved_model), "--env", "AntMaze"])
+    with pytest.raises(SystemExit, match=r"'AntMase'.*AntMaze"):
+        cli_main(["evaluate", str(saved_model), "--algo", "hrl2e", "--env", "AntMase"])
+
+
+def _has_gl():
+    try:
+        import mujoco
+
+        mujoco.Renderer(mujoco.MjModel.from_xml_string("<mujoco><worldbody/></mujoco>"), 16, 16).close()
+        return True
+    except Exception:
+        return False
+
+
+@pytest.mark.skipif(not _has_gl(), reason="no OpenGL backend for MuJoCo (MUJOCO_GL=egl needs libegl1)")
+@pytest.mark.parametrize("suffix", [".mp4", ".gif"])
+def test_video_writes_a_playable_file(saved_model, tmp_path, suffix):
+    import imageio.v3 as iio
+
+    out = tmp_path / f"episode{suffix}"
+    cli_main(["video", str(saved_model), "--algo", "hrl2e", "--env", "AntMaze", "-n", "12", "-o", str(out)])
+    frames = iio.imread(out)
+    assert frames.shape[0] == 12 and frames.shape[-1] == 3 and frames.std() > 0
+
+
+@pytest.mark.skipif(shutil.which("sb3-hrl2e") is None, reason="package not installed (pip install -e .)")
+def test_console_script_is_installed():
+    result = subprocess.run(["sb3-hrl2e", "--help"], capture_output=True, text=True, timeout=60)
+    assert result.returncode == 0
+    assert all(cmd in result.stdout for cmd in ("train", "evaluate", "plot", "video"))
