@@ -2,6 +2,7 @@
 
     sb3-hrl2e train --algo hrl2e --env hrl2e/AntMaze-v0 -n 10000 --progress
     sb3-hrl2e evaluate logs/hrl2e/hrl2e-AntMaze-v0_1/hrl2e-AntMaze-v0.zip -n 20
+    sb3-hrl2e evaluate --algo hrl2e --env hrl2e/AntMaze-v0 -f logs      # the latest zoo run
     sb3-hrl2e plot -f logs --env hrl2e/AntMaze-v0 --algos hrl2e hiro -o docs/fig3_antmaze
     MUJOCO_GL=egl sb3-hrl2e video logs/hrl2e/hrl2e-AntMaze-v0_1/hrl2e-AntMaze-v0.zip -o antmaze.mp4
 """
@@ -52,6 +53,36 @@ def make_eval_env(env: str, max_episode_steps: Optional[int] = 500, **make_kwarg
     if max_episode_steps:
         make_kwargs["max_episode_steps"] = max_episode_steps
     return make_goal_conditioned_env(env_id, **make_kwargs)
+
+
+def latest_model(folder: str, algo: str, env: str, exp_id: int = 0, best: bool = False) -> Path:
+    """The zoo's model of run ``exp_id`` (0: the latest) of ``algo`` on ``env`` under ``folder``:
+    ``<folder>/<algo>/<env name>_<id>/<env name>.zip`` (``best_model.zip`` with ``best``)."""
+    import envs
+    from sb3_hrl2e import zoo
+
+    zoo.check_algo(algo)
+    name = envs.resolve_env_id(env).replace("/", "-")
+    runs = {}
+    for run in Path(folder, algo).glob(f"{name}_*"):
+        suffix = run.name[len(name) + 1:]
+        if suffix.isdigit():
+            runs[int(suffix)] = run
+    if not runs:
+        raise ValueError(f"no run of {algo} on {name} under {Path(folder, algo)}")
+    exp_id = exp_id or max(runs)
+    if exp_id not in runs:
+        raise ValueError(f"no run {exp_id} of {algo} on {name}: runs {sorted(runs)}")
+    return runs[exp_id] / ("best_model.zip" if best else f"{name}.zip")
+
+
+def _model_from_args(args: argparse.Namespace) -> tuple[Path, Optional[str], Optional[str]]:
+    """(model path, algo, env) from ``model`` or from ``-f/--algo/--env/--exp-id`` (the zoo's lookup)."""
+    if args.model:
+        return Path(args.model), args.algo, args.env
+    if not (args.algo and args.env):
+        raise ValueError("give a model .zip, or --algo and --env (with -f and --exp-id) to take a zoo run")
+    return latest_model(args.folder, args.algo, args.env, args.exp_id, args.load_best), args.algo, args.env
 
 
 def load_model(path: str | os.PathLike, algo: Optional[str] = None):
@@ -114,7 +145,10 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_parser("train", help="rl-zoo's train with our algorithms and configs (every rl_zoo3.train option)", add_help=False)
 
     ev = sub.add_parser("evaluate", help="success rate and return of a saved .zip")
-    ev.add_argument("model", help="a saved .zip")
+    ev.add_argument("model", nargs="?", help="a saved .zip (default: the zoo run given by -f/--algo/--env/--exp-id)")
+    ev.add_argument("-f", "--folder", default="logs", help="the zoo's log folder (without a model path)")
+    ev.add_argument("--exp-id", type=int, default=0, help="zoo run id (0: the latest)")
+    ev.add_argument("--load-best", action="store_true", help="the run's best_model.zip")
     ev.add_argument("--algo", help=f"one of {sorted(ALGORITHMS)} (default: from the zoo folder path)")
     ev.add_argument("--env", help="env id or short name (default: from the zoo's args.yml next to the model)")
     ev.add_argument("-n", "--n-episodes", type=int, default=20)
@@ -130,7 +164,10 @@ def build_parser() -> argparse.ArgumentParser:
     pl.add_argument("--title")
 
     vi = sub.add_parser("video", help="MP4/GIF of an episode with target and subgoal markers")
-    vi.add_argument("model", help="a saved .zip")
+    vi.add_argument("model", nargs="?", help="a saved .zip (default: the zoo run given by -f/--algo/--env/--exp-id)")
+    vi.add_argument("-f", "--folder", default="logs", help="the zoo's log folder (without a model path)")
+    vi.add_argument("--exp-id", type=int, default=0, help="zoo run id (0: the latest)")
+    vi.add_argument("--load-best", action="store_true", help="the run's best_model.zip")
     vi.add_argument("-o", "--out", default="episode.mp4", help=".mp4 or .gif")
     vi.add_argument("--algo")
     vi.add_argument("--env")
@@ -149,7 +186,7 @@ def main(argv: Optional[Sequence[str]] = None) -> None:
     args = build_parser().parse_args(argv)
     try:
         if args.command == "evaluate":
-            evaluate(args.model, args.algo, args.env, args.n_episodes, args.seed, args.max_episode_steps or None, args.json)
+            evaluate(*_model_from_args(args), args.n_episodes, args.seed, args.max_episode_steps or None, args.json)
         elif args.command == "plot":
             from sb3_hrl2e import zoo
             from sb3_hrl2e.plots import plot_success
@@ -160,7 +197,8 @@ def main(argv: Optional[Sequence[str]] = None) -> None:
                 zoo.check_algo(algo)
             plot_success(args.folder, envs.resolve_env_id(args.env), args.algos, args.out, args.title)
         elif args.command == "video":
-            video(args.model, args.out, args.algo, args.env, args.n_steps, args.seed, args.fps)
+            path, algo, env = _model_from_args(args)
+            video(path, args.out, algo, env, args.n_steps, args.seed, args.fps)
     except (ValueError, FileNotFoundError) as error:
         raise SystemExit(f"error: {error}") from None
 
