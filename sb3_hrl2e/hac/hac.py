@@ -1,0 +1,563 @@
+"""HAC: Hierarchical Actor-Critic (Levy, Konidaris, Platt, Saenko, ICLR 2019), two levels, TD3 per level."""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from typing import Any, ClassVar, Optional, Sequence, TypeVar, Union
+
+import gymnasium as gym
+import numpy as np
+import torch as th
+from stable_baselines3.common.buffers import ReplayBuffer
+from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
+from stable_baselines3.common.policies import BasePolicy
+from stable_baselines3.common.save_util import load_from_pkl
+from stable_baselines3.common.type_aliases import GymEnv, Schedule
+from stable_baselines3.common.utils import polyak_update, update_learning_rate
+from stable_baselines3.common.vec_env import VecEnv
+
+from sb3_hrl2e.common.io import atomic_save_replay_buffer, atomic_save_zip
+from sb3_hrl2e.common.numerics import check_finite
+from sb3_hrl2e.common.wrappers import GoalConditionedAntWrapper, make_goal_conditioned_env
+from sb3_hrl2e.hac.policies import HACPolicy, HACState
+from sb3_hrl2e.hac.transitions import (
+    Transition,
+    high_level_segment_transitions,
+    hindsight_goal_transitions,
+    low_level_action_transitions,
+    sample_hindsight_indices,
+)
+from sb3_hrl2e.hrl2e.hrl2e import _as_schedule, _goal_spec, _is_goal_conditioned
+
+SelfHAC = TypeVar("SelfHAC", bound="HAC")
+
+# gymnasium-robotics mazes count success within 0.45 of the desired goal (REFERENCE.md).
+ROBOTICS_MAZE_SUCCESS_DISTANCE = 0.45
+
+
+def default_subgoal_range(unwrapped: Any, end_goal: Optional[np.ndarray], goal_bound: Sequence[float]) -> tuple[list[float], list[float]]:
+    """The absolute subgoal range (low, high) of a maze task, each of length G.
+
+    - HIRO mazes (``maze_map`` and ``cell_xy``): the box of the non-wall cells' centres widened by
+      half a cell (AntMaze: [-4, 20]^2, HIRO's goal range; AntPush: [-12, 12] x [-4, 20]).
+    - gymnasium-robotics mazes (``maze`` with ``x_map_center``): the inner area, the map without
+      its border walls.
+    - otherwise: the box spanning the origin and the end goal (the start, on our tasks), widened by
+      the relative subgoal bound ``goal_bound``.
+    """
+    bound = np.asarray(goal_bound, dtype=np.float64)
+    maze_map, cell_xy = getattr(unwrapped, "maze_map", None), getattr(unwrapped, "cell_xy", None)
+    if maze_map is not None and callable(cell_xy) and len(bound) == 2:
+        centres = np.array([cell_xy(i, j) for i, row in enumerate(maze_map) for j, cell in enumerate(row) if cell != 1])
+        half = float(getattr(unwrapped, "cell_size", 1.0)) / 2
+        return list(centres.min(axis=0) - half), list(centres.max(axis=0) + half)
+    maze = getattr(unwrapped, "maze", None)
+    if maze is not None and hasattr(maze, "x_map_center") and len(bound) == 2:
+        extent = np.array([maze.x_map_center, maze.y_map_center]) - maze.maze_size_scaling
+        return list(-extent), list(extent)
+    anchor = np.zeros_like(bound) if end_goal is None else np.asarray(end_goal, dtype=np.float64)
+    return list(np.minimum(0, anchor) - bound), list(np.maximum(0, anchor) + bound)
+
+
+def default_end_goal_threshold(unwrapped: Any, goal_threshold: float) -> float:
+    """The env's success distance: 5 on the HIRO mazes, 0.45 on gymnasium-robotics mazes, else ``goal_threshold``."""
+    from envs import ant_maze
+
+    if isinstance(unwrapped, ant_maze.AntMazeEnv):
+        return float(ant_maze.SUCCESS_DISTANCE)
+    if hasattr(getattr(unwrapped, "maze", None), "x_map_center"):
+        return ROBOTICS_MAZE_SUCCESS_DISTANCE
+    return float(goal_threshold)
+
+
+class HAC(OffPolicyAlgorithm):
+    """HAC with two levels: a top level proposing ABSOLUTE subgoals in goal space (f(s)
+    coordinates) towards the end goal, and a bottom level with at most H = ``c`` attempts per
+    subgoal; sparse rewards (-1 until reached, 0 when reached) and Q bounded to [-H, 0] per level.
+
+    Paper: "Learning Multi-Level Hierarchies with Hindsight", Levy, Konidaris, Platt, Saenko,
+    ICLR 2019, https://arxiv.org/abs/1712.00948. The transitions (hindsight action, hindsight goal,
+    subgoal testing; Sec. 4.2-4.4, Algorithm 2) are built by the pure functions of
+    ``sb3_hrl2e.hac.transitions``. The end goal is ``env.unwrapped.target`` on the HIRO tasks (and
+    the toy env), or the episode's desired goal (``obs[state_dim:]``) on gymnasium-robotics mazes.
+
+    Where this differs from the authors' HAC code, and why (the HRL2E paper, Sec. V: "we keep the
+    shared parameter settings consistent" across methods):
+
+    - each level learns with TD3 (twin critics, clipped target smoothing noise, delayed actor and
+      target updates) instead of DDPG, with HRL2E's networks (300-300 ReLU), learning rates
+      (1e-4 actors, 1e-3 critics), batch 100, tau and noise defaults;
+    - training follows HRL2E's schedule: one bottom-level update per env step and one top-level
+      update every ``c`` steps (HAC: 40 updates per level after each episode);
+    - exploration is Gaussian noise on the normalised action / subgoal (HAC: also 20% uniformly
+      random actions); a random warm-up of ``learning_starts`` steps as in HRL2E (no subgoal
+      tests during it);
+    - the bottom level's attempt also ends when the env reports success (Algorithm 2, line 9: a
+      level stops once a higher level's goal is achieved);
+    - TD targets are clipped to [-q_bound, 0] (as HAC's code does) and the critics' outputs are
+      squashed into that range by ``-q_bound * sigmoid``;
+    - the top level's Q bound defaults to H as in HAC (whose top level has at most H actions);
+      here an episode can give it more, so ``high_level_q_bound`` can raise it.
+
+    Noise is expressed relative to each space's half-range; the subgoal range's half-width is 12
+    on AntMaze (HRL2E's relative goal range: 10), so the high-level defaults are slightly larger in
+    absolute terms.
+
+    :param env: the task: a short name (``"AntMaze"``, ``"AntPush"``), a gymnasium id, a gymnasium
+        env (wrapped in ``GoalConditionedAntWrapper`` if it isn't), or a VecEnv with one such env
+    :param policy: ``"MlpPolicy"`` or a ``HACPolicy`` subclass
+    :param c: H, the bottom level's attempts per subgoal (HRL2E's c: 10)
+    :param goal_threshold: a subgoal counts as reached within this distance of f(s) (HIRO tasks: 1.5)
+    :param end_goal_threshold: distance under which a relabelled end goal counts as reached (hindsight
+        goal transitions of the top level); None: the env's success distance (5 on the HIRO mazes,
+        0.45 on gymnasium-robotics mazes, else ``goal_threshold``). The real end goal uses the env's
+        ``info["is_success"]``.
+    :param subgoal_range: ``(low, high)`` corners of the absolute subgoal range; None: from the env
+        (see ``default_subgoal_range``)
+    :param end_goal: the fixed end goal; None: ``env.unwrapped.target``, or the desired goal in the
+        observation for gymnasium-robotics mazes
+    :param subgoal_test_rate: lambda, probability that a subgoal is tested (HAC: 0.3)
+    :param n_hindsight_goals: hindsight goals per attempt (bottom) / per episode (top) (HAC code: 3)
+    :param high_level_q_bound: top-level Q values lie in ``[-this, 0]``; None: H
+    :param learning_rate: critics' learning rate, both levels (HRL2E: 1e-3); float or schedule
+    :param actor_learning_rate: actors' learning rate, both levels (HRL2E: 1e-4)
+    :param buffer_size: capacity of each level's replay buffer
+    :param learning_starts: steps of uniformly random subgoals and actions before learning
+    :param batch_size: mini-batch size of each level (HRL2E: 100)
+    :param tau: soft update factor
+    :param gamma: discount of both levels
+    :param policy_delay: critic updates per actor/target update (TD3), on each level
+    :param high_level_exploration_noise: std of the subgoal exploration noise (normalised units)
+    :param low_level_exploration_noise: std of the action exploration noise (normalised units)
+    :param high_level_target_policy_noise: std of the top level's target smoothing noise
+    :param high_level_target_noise_clip: clip of the top level's target smoothing noise
+    :param low_level_target_policy_noise: std of the bottom level's target smoothing noise
+    :param low_level_target_noise_clip: clip of the bottom level's target smoothing noise
+    :param policy_kwargs: extra arguments of the policy (``net_arch``, ``optimizer_class``, ...)
+    :param stats_window_size: episodes averaged in the rollout logs
+    :param tensorboard_log: TensorBoard log folder
+    :param verbose: 0 silent, 1 training info, 2 debug
+    :param seed: random seed
+    :param device: torch device (``"auto"``, ``"cpu"``, ``"cuda"``)
+    :param _init_setup_model: build the networks now (False when loading)
+    """
+
+    policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {"MlpPolicy": HACPolicy}
+    policy: HACPolicy
+    replay_buffer: ReplayBuffer
+
+    def __init__(
+        self,
+        env: Union[GymEnv, str, None],
+        policy: Union[str, type[HACPolicy]] = "MlpPolicy",
+        c: int = 10,
+        goal_threshold: float = 1.5,
+        end_goal_threshold: Optional[float] = None,
+        subgoal_range: Optional[tuple[Sequence[float], Sequence[float]]] = None,
+        end_goal: Optional[Sequence[float]] = None,
+        subgoal_test_rate: float = 0.3,
+        n_hindsight_goals: int = 3,
+        high_level_q_bound: Optional[float] = None,
+        learning_rate: Union[float, Schedule] = 1e-3,
+        actor_learning_rate: Union[float, Schedule] = 1e-4,
+        buffer_size: int = 200_000,
+        learning_starts: int = 5_000,
+        batch_size: int = 100,
+        tau: float = 0.005,
+        gamma: float = 0.99,
+        policy_delay: int = 2,
+        high_level_exploration_noise: float = 0.1,
+        low_level_exploration_noise: float = 1.0 / 30,
+        high_level_target_policy_noise: float = 0.02,
+        high_level_target_noise_clip: float = 0.05,
+        low_level_target_policy_noise: float = 0.2 / 30,
+        low_level_target_noise_clip: float = 0.5 / 30,
+        policy_kwargs: Optional[dict[str, Any]] = None,
+        stats_window_size: int = 100,
+        tensorboard_log: Optional[str] = None,
+        verbose: int = 0,
+        seed: Optional[int] = None,
+        device: Union[th.device, str] = "auto",
+        _init_setup_model: bool = True,
+    ):
+        if isinstance(env, str) and env in self.policy_aliases:
+            raise ValueError(f"HAC takes the environment first: HAC(env, policy={env!r}); got the policy name {env!r} where the env belongs")
+        for name, value in dict(c=c, batch_size=batch_size, buffer_size=buffer_size, policy_delay=policy_delay).items():
+            if not isinstance(value, (int, np.integer)) or value < 1:
+                raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
+        if not isinstance(n_hindsight_goals, (int, np.integer)) or n_hindsight_goals < 0:
+            raise ValueError(f"n_hindsight_goals must be an integer >= 0, got {n_hindsight_goals!r}")
+        if not 0 <= subgoal_test_rate <= 1:
+            raise ValueError(f"subgoal_test_rate must be in [0, 1], got {subgoal_test_rate!r}")
+        for name, value in dict(
+            goal_threshold=goal_threshold,
+            high_level_exploration_noise=high_level_exploration_noise,
+            low_level_exploration_noise=low_level_exploration_noise,
+            high_level_target_policy_noise=high_level_target_policy_noise,
+            high_level_target_noise_clip=high_level_target_noise_clip,
+            low_level_target_policy_noise=low_level_target_policy_noise,
+            low_level_target_noise_clip=low_level_target_noise_clip,
+        ).items():
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+                raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
+        if isinstance(env, str):
+            env = make_goal_conditioned_env(env)
+        super().__init__(
+            policy,
+            env,
+            learning_rate,
+            buffer_size=buffer_size,
+            learning_starts=learning_starts,
+            batch_size=batch_size,
+            tau=tau,
+            gamma=gamma,
+            train_freq=1,
+            gradient_steps=1,
+            policy_kwargs=policy_kwargs,
+            stats_window_size=stats_window_size,
+            tensorboard_log=tensorboard_log,
+            verbose=verbose,
+            device=device,
+            seed=seed,
+            support_multi_env=False,
+            sde_support=False,
+            supported_action_spaces=(gym.spaces.Box,),
+        )
+        self.c = c
+        self.goal_threshold = goal_threshold
+        self.subgoal_test_rate = subgoal_test_rate
+        self.n_hindsight_goals = n_hindsight_goals
+        self.high_level_q_bound = float(c) if high_level_q_bound is None else float(high_level_q_bound)
+        self.actor_learning_rate = actor_learning_rate
+        self.policy_delay = policy_delay
+        self.high_level_exploration_noise = high_level_exploration_noise
+        self.low_level_exploration_noise = low_level_exploration_noise
+        self.high_level_target_policy_noise = high_level_target_policy_noise
+        self.high_level_target_noise_clip = high_level_target_noise_clip
+        self.low_level_target_policy_noise = low_level_target_policy_noise
+        self.low_level_target_noise_clip = low_level_target_noise_clip
+        self.end_goal = None if end_goal is None else [float(x) for x in end_goal]
+        self.end_goal_threshold = end_goal_threshold
+        self.subgoal_range = None if subgoal_range is None else [[float(x) for x in subgoal_range[0]], [float(x) for x in subgoal_range[1]]]
+        if env is not None:
+            self._derive_from_env()
+        if _init_setup_model:
+            self._setup_model()
+
+    def _derive_from_env(self) -> None:
+        """Goal spec, end goal, end-goal threshold and subgoal range from the (wrapped) env."""
+        self.state_dim, self.goal_indices, goal_bound = _goal_spec(self.env)
+        unwrapped = self.env.get_attr("unwrapped")[0]
+        desired_goal_dim = self.observation_space.shape[0] - self.state_dim
+        if self.end_goal is None and desired_goal_dim == 0:
+            target = getattr(unwrapped, "target", None)
+            if target is None:
+                raise ValueError("no end goal known for this env: pass end_goal, or use an env with a `target` attribute or a desired goal")
+            self.end_goal = [float(x) for x in np.ravel(target)]
+        if self.end_goal_threshold is None:
+            self.end_goal_threshold = default_end_goal_threshold(unwrapped, self.goal_threshold)
+        if self.subgoal_range is None:
+            low, high = default_subgoal_range(unwrapped, None if self.end_goal is None else np.asarray(self.end_goal), goal_bound)
+            self.subgoal_range = [[float(x) for x in low], [float(x) for x in high]]
+
+    @staticmethod
+    def _wrap_env(env: GymEnv, verbose: int = 0, monitor_wrapper: bool = True) -> VecEnv:
+        """Wrap a gymnasium env in ``GoalConditionedAntWrapper`` (unless it is already), then as SB3 does."""
+        if isinstance(env, str):
+            env = make_goal_conditioned_env(env)
+        elif isinstance(env, gym.Env) and not _is_goal_conditioned(env):
+            env = GoalConditionedAntWrapper(env)
+        return OffPolicyAlgorithm._wrap_env(env, verbose, monitor_wrapper)
+
+    def _setup_model(self) -> None:
+        self._setup_lr_schedule()
+        self.actor_lr_schedule = _as_schedule(self.actor_learning_rate)
+        self.set_random_seed(self.seed)
+        self.policy = self.policy_class(
+            self.observation_space,
+            self.action_space,
+            self.lr_schedule,
+            state_dim=self.state_dim,
+            goal_indices=self.goal_indices,
+            subgoal_low=self.subgoal_range[0],
+            subgoal_high=self.subgoal_range[1],
+            end_goal=self.end_goal,
+            c=self.c,
+            goal_threshold=self.goal_threshold,
+            high_level_q_bound=self.high_level_q_bound,
+            low_level_q_bound=float(self.c),
+            subgoal_test_rate=self.subgoal_test_rate,
+            actor_learning_rate=self.actor_lr_schedule(1),
+            **self.policy_kwargs,
+        ).to(self.device)
+        g, s = len(self.goal_indices), self.state_dim
+        box = lambda n: gym.spaces.Box(-np.inf, np.inf, (n,), np.float32)  # noqa: E731
+        self.replay_buffer = ReplayBuffer(self.buffer_size, box(s + g), self.action_space, self.device, n_envs=1, handle_timeout_termination=False)
+        self.high_level_replay_buffer = ReplayBuffer(
+            self.buffer_size, box(s + g), gym.spaces.Box(-1, 1, (g,), np.float32), self.device, n_envs=1, handle_timeout_termination=False
+        )
+        self._convert_train_freq()
+        self._rng = np.random.default_rng(self.seed)
+        self._hierarchy_state: Optional[HACState] = None
+        self._episode_high_transitions: list[Transition] = []
+        self._new_attempt(None)
+        self._n_high_level_updates = 0
+        self._subgoal_successes: deque[float] = deque(maxlen=self._stats_window_size)
+        self._test_penalties: deque[float] = deque(maxlen=self._stats_window_size)
+
+    # ----- acting and storing (Algorithm 2) -----
+
+    def _new_attempt(self, obs: Optional[np.ndarray]) -> None:
+        """Start recording a subgoal attempt from observation ``obs`` (O,)."""
+        self._attempt_obs = None if obs is None else obs.copy()
+        self._attempt_states: list[np.ndarray] = [] if obs is None else [obs[: self.state_dim].copy()]
+        self._attempt_actions: list[np.ndarray] = []
+        if obs is not None:
+            self._attempt_subgoal = self._hierarchy_state.subgoal[0].copy()
+            self._attempt_tested = bool(self._hierarchy_state.testing[0])
+
+    def _episode_end_goal(self, obs: np.ndarray) -> np.ndarray:
+        """The top level's goal for observation ``obs`` (O,): the fixed end goal or the desired goal."""
+        return np.asarray(self.end_goal, dtype=np.float32) if self.end_goal is not None else obs[self.state_dim :].astype(np.float32)
+
+    def _sample_action(self, learning_starts: int, action_noise: Any = None, n_envs: int = 1) -> tuple[np.ndarray, np.ndarray]:
+        warmup = self.num_timesteps < learning_starts
+        obs = th.as_tensor(self._last_obs, device=self.device)
+        with th.no_grad():
+            buffer_action, self._hierarchy_state, new = self.policy.step_hierarchy(
+                obs,
+                self._hierarchy_state,
+                None,
+                goal_noise=self.high_level_exploration_noise,
+                action_noise=self.low_level_exploration_noise,
+                random_goal=warmup,
+                random_action=warmup,
+                subgoal_testing=not warmup,  # Sec. 4.4 (no tests while acting at random)
+            )
+        if bool(new[0]):
+            self._new_attempt(self._last_obs[0])
+        return self.policy.unscale_action(buffer_action), buffer_action
+
+    def _store_transition(
+        self,
+        replay_buffer: ReplayBuffer,
+        buffer_action: np.ndarray,
+        new_obs: np.ndarray,
+        reward: np.ndarray,
+        dones: np.ndarray,
+        infos: list[dict[str, Any]],
+    ) -> None:
+        next_obs = new_obs.copy()
+        if dones[0] and infos[0].get("terminal_observation") is not None:
+            next_obs[0] = infos[0]["terminal_observation"]
+        self._attempt_states.append(next_obs[0, : self.state_dim].copy())
+        self._attempt_actions.append(buffer_action[0].copy())
+        position = next_obs[0, : self.state_dim][self.goal_indices]
+        reached = float(np.linalg.norm(position - self._attempt_subgoal)) <= self.goal_threshold
+        success = bool(infos[0].get("is_success", False))
+        # Algorithm 2, line 9: the attempt ends after H actions, when its subgoal or the end goal is achieved.
+        if reached or success or dones[0] or len(self._attempt_actions) >= self.c:
+            self._end_attempt(next_obs[0], success, reached)
+            self._hierarchy_state = self._hierarchy_state._replace(steps_left=np.zeros(1, dtype=np.int64))
+        if dones[0]:
+            self._end_episode()
+        self._last_obs = new_obs
+
+    def _add(self, buffer: ReplayBuffer, transition: Transition, action: np.ndarray) -> None:
+        """Store a ``Transition`` as ``(concat(s, goal), action, r, concat(s', goal), done = discount == 0)``."""
+        goal = np.asarray(transition.goal, dtype=np.float32)
+        buffer.add(
+            np.concatenate([transition.state, goal])[None],
+            np.concatenate([transition.next_state, goal])[None],
+            np.asarray(action, dtype=np.float32)[None],
+            np.array([transition.reward], dtype=np.float32),
+            np.array([transition.discount == 0.0]),
+            [{}],
+        )
+
+    def _normalised(self, subgoal: np.ndarray) -> np.ndarray:
+        with th.no_grad():
+            return self.policy.normalise_subgoal(th.as_tensor(subgoal, dtype=th.float32, device=self.device)).cpu().numpy()
+
+    def _end_attempt(self, final_obs: np.ndarray, end_goal_reached: bool, subgoal_reached: bool) -> None:
+        """Store the bottom level's transitions of the attempt and the top level's of its subgoal."""
+        states, actions = np.array(self._attempt_states), np.array(self._attempt_actions)
+        # Bottom level: hindsight action transitions (Sec. 4.2; primitive actions need no relabelling) ...
+        low = low_level_action_transitions(states, actions, self._attempt_subgoal, self.goal_indices, self.goal_threshold, self.gamma)
+        # ... and hindsight goal transitions over the attempt (Sec. 4.3, Algorithm 2 line 20).
+        indices = sample_hindsight_indices(len(low), self.n_hindsight_goals, self._rng)
+        for tr in low + hindsight_goal_transitions(low, self.goal_indices, indices, self.goal_threshold, self.gamma):
+            self._add(self.replay_buffer, tr, tr.action)
+        # Top level: hindsight action transition (Sec. 4.2) and, for a missed test, the penalty (Sec. 4.4).
+        action_tr, test_tr = high_level_segment_transitions(
+            self._attempt_obs[: self.state_dim],
+            self._attempt_subgoal,
+            final_obs[: self.state_dim],
+            self._episode_end_goal(self._attempt_obs),
+            end_goal_reached,
+            self._attempt_tested,
+            self.goal_indices,
+            self.goal_threshold,
+            self.c,  # Sec. 4.4: penalty -H
+            self.gamma,
+        )
+        self._add(self.high_level_replay_buffer, action_tr, self._normalised(action_tr.action))
+        self._episode_high_transitions.append(action_tr)
+        if test_tr is not None:
+            self._add(self.high_level_replay_buffer, test_tr, self._normalised(test_tr.action))
+        self._subgoal_successes.append(float(subgoal_reached))
+        if self._attempt_tested:
+            self._test_penalties.append(float(test_tr is not None))
+        self._new_attempt(None)
+
+    def _end_episode(self) -> None:
+        """Top level's hindsight goal transitions over the episode (Sec. 4.3, Algorithm 2 line 20)."""
+        episode = self._episode_high_transitions
+        indices = sample_hindsight_indices(len(episode), self.n_hindsight_goals, self._rng)
+        for tr in hindsight_goal_transitions(episode, self.goal_indices, indices, self.end_goal_threshold, self.gamma):
+            self._add(self.high_level_replay_buffer, tr, self._normalised(tr.action))
+        self._episode_high_transitions = []
+
+    # ----- training -----
+
+    def _update_learning_rate(self, optimizers: Any = None) -> None:
+        progress = self._current_progress_remaining
+        policy = self.policy
+        critic_lr, actor_lr = self.lr_schedule(progress), self.actor_lr_schedule(progress)
+        for optimizer in (policy.high_level_critic.optimizer, policy.low_level_critic.optimizer):
+            update_learning_rate(optimizer, critic_lr)
+        for optimizer in (policy.high_level_actor.optimizer, policy.low_level_actor.optimizer):
+            update_learning_rate(optimizer, actor_lr)
+        self.logger.record("train/learning_rate", critic_lr)
+        self.logger.record("train/actor_learning_rate", actor_lr)
+
+    def train(self, gradient_steps: int, batch_size: int = 100) -> None:
+        self.policy.set_training_mode(True)
+        self._update_learning_rate()
+        logs: dict[str, list[float]] = {}
+        for _ in range(gradient_steps):
+            self._n_updates += 1
+            if self.replay_buffer.size() >= batch_size:  # every step, as HRL2E's low level
+                for key, value in self._train_level("low", batch_size).items():
+                    logs.setdefault(key, []).append(value)
+            if self._n_updates % self.c == 0 and self.high_level_replay_buffer.size() >= batch_size:  # every c steps
+                self._n_high_level_updates += 1
+                for key, value in self._train_level("high", batch_size).items():
+                    logs.setdefault(key, []).append(value)
+        self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
+        for key, values in logs.items():
+            self.logger.record(key, float(np.mean(values)))
+        if self._subgoal_successes:
+            self.logger.record("rollout/subgoal_success_rate", float(np.mean(self._subgoal_successes)))
+        if self._test_penalties:
+            self.logger.record("rollout/missed_subgoal_test_rate", float(np.mean(self._test_penalties)))
+
+    def _train_level(self, level: str, batch_size: int) -> dict[str, float]:
+        """One TD3 update of the top (``"high"``) or bottom (``"low"``) level on its sparse-reward buffer."""
+        policy = self.policy
+        name = f"{level}_level"
+        actor, actor_target = getattr(policy, f"{name}_actor"), getattr(policy, f"{name}_actor_target")
+        critic, critic_target = getattr(policy, f"{name}_critic"), getattr(policy, f"{name}_critic_target")
+        q = getattr(policy, f"{name}_q")
+        q_bound = getattr(policy, f"{name}_q_bound")
+        noise_std = getattr(self, f"{name}_target_policy_noise")
+        noise_clip = getattr(self, f"{name}_target_noise_clip")
+        buffer = self.replay_buffer if level == "low" else self.high_level_replay_buffer
+        n_updates = self._n_updates if level == "low" else self._n_high_level_updates
+        data = buffer.sample(batch_size)  # observations (B, S + G) = (s, goal), actions (B, A or G)
+        rewards, dones = data.rewards.squeeze(-1), data.dones.squeeze(-1)  # (B,), done = discount 0
+        with th.no_grad():
+            next_actions = actor_target(data.next_observations)[0]
+            noise = (th.randn_like(next_actions) * noise_std).clamp(-noise_clip, noise_clip)
+            next_actions = (next_actions + noise).clamp(-1, 1)  # TD3 target policy smoothing
+            next_q = q(th.cat([data.next_observations, next_actions], dim=-1), target=True).min(dim=0).values  # clipped double Q
+            # Sec. 4.2-4.4 target r + gamma' Q(s', pi(s'), g) with gamma' = 0 on reached goals and penalties;
+            # clipped to [-H, 0] as in HAC's code.
+            target = (rewards + (1 - dones) * self.gamma * next_q).clamp(-q_bound, 0.0)
+        current_q = q(th.cat([data.observations, data.actions], dim=-1))  # (2, B) in [-H, 0]
+        critic_loss = ((current_q - target) ** 2).mean(dim=-1).sum()
+        check_finite(critic_loss, f"{name.replace('_', '-')} critic loss", self.num_timesteps)
+        critic.optimizer.zero_grad()
+        critic_loss.backward()
+        critic.optimizer.step()
+        logs = {f"train/{level}/critic_loss": critic_loss.item(), f"train/{level}/q_mean": current_q.mean().item()}
+        if n_updates % self.policy_delay == 0:  # TD3's delayed actor and target updates
+            pi = actor(data.observations)[0]
+            actor_loss = -q(th.cat([data.observations, pi], dim=-1), members=slice(0, 1)).mean()
+            check_finite(actor_loss, f"{name.replace('_', '-')} actor loss", self.num_timesteps)
+            actor.optimizer.zero_grad()
+            actor_loss.backward()
+            actor.optimizer.step()
+            polyak_update(critic.parameters(), critic_target.parameters(), self.tau)
+            polyak_update(actor.parameters(), actor_target.parameters(), self.tau)
+            logs[f"train/{level}/actor_loss"] = actor_loss.item()
+        return logs
+
+    # ----- learning, saving, loading -----
+
+    def _setup_learn(self, total_timesteps: int, callback: Any = None, reset_num_timesteps: bool = True, tb_log_name: str = "run", progress_bar: bool = False):
+        fresh_env = reset_num_timesteps or self._last_obs is None
+        result = super()._setup_learn(total_timesteps, callback, reset_num_timesteps, tb_log_name, progress_bar)
+        if fresh_env:
+            self._hierarchy_state = None
+            self._episode_high_transitions = []
+            self._new_attempt(None)
+        return result
+
+    def learn(
+        self: SelfHAC,
+        total_timesteps: int,
+        callback: Any = None,
+        log_interval: int = 4,
+        tb_log_name: str = "HAC",
+        reset_num_timesteps: bool = True,
+        progress_bar: bool = False,
+    ) -> SelfHAC:
+        return super().learn(total_timesteps, callback, log_interval, tb_log_name, reset_num_timesteps, progress_bar)
+
+    def save(self, path: Any, exclude: Any = None, include: Any = None) -> None:
+        """Save both levels (actors, twin critics, targets) and every optimizer in one ``.zip``,
+        atomically (temporary file + rename)."""
+        atomic_save_zip(path, lambda f: super(HAC, self).save(f, exclude=exclude, include=include))
+
+    def save_replay_buffer(self, path: Any) -> None:
+        """Save both levels' buffers together (atomically); the unfinished episode is not included."""
+        buffers = {"algorithm": "HAC", "c": self.c, "low_level": self.replay_buffer, "high_level": self.high_level_replay_buffer}
+        atomic_save_replay_buffer(path, buffers, self.verbose)
+
+    def load_replay_buffer(self, path: Any, truncate_last_traj: bool = True) -> None:
+        """Load buffers saved by ``save_replay_buffer``; they must come from a HAC model with the same H (``c``).
+
+        :raises ValueError: the file holds something else, or buffers of another H
+        """
+        buffers = load_from_pkl(path, self.verbose)
+        if not isinstance(buffers, dict) or buffers.get("algorithm") != "HAC" or not {"c", "low_level", "high_level"} <= set(buffers):
+            raise ValueError(f"{path} does not hold HAC replay buffers (as written by HAC.save_replay_buffer)")
+        if buffers["c"] != self.c:
+            raise ValueError(f"replay buffers in {path} were saved with c={buffers['c']}, but this model has c={self.c}")
+        self.replay_buffer, self.high_level_replay_buffer = buffers["low_level"], buffers["high_level"]
+        for buffer in (self.replay_buffer, self.high_level_replay_buffer):
+            buffer.device = self.device
+
+    def _excluded_save_params(self) -> list[str]:
+        return super()._excluded_save_params() + [
+            "high_level_replay_buffer",
+            "actor_lr_schedule",
+            "_rng",
+            "_hierarchy_state",
+            "_episode_high_transitions",
+            "_attempt_obs",
+            "_attempt_states",
+            "_attempt_actions",
+            "_attempt_subgoal",
+            "_attempt_tested",
+            "_subgoal_successes",
+            "_test_penalties",
+        ]
+
+    def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
+        names = ["policy"] + [
+            f"policy.{net}.optimizer" for net in ("high_level_actor", "high_level_critic", "low_level_actor", "low_level_critic")
+        ]
+        return names, []

@@ -1,0 +1,196 @@
+"""HAC: the transitions of Levy et al. (ICLR 2019) on a scripted episode, bounded Q values, save/load,
+a small learning run and a few hundred steps on the ant tasks."""
+
+import numpy as np
+import pytest
+import torch as th
+
+from sb3_hrl2e import HAC
+from sb3_hrl2e.common.evaluation import evaluate_success
+from sb3_hrl2e.hac.transitions import (
+    high_level_segment_transitions,
+    hindsight_goal_transitions,
+    low_level_action_transitions,
+    sample_hindsight_indices,
+)
+from tests.toy_env import PointEnv
+
+GAMMA, H, THRESHOLD, END_THRESHOLD = 0.99, 3, 0.5, 0.5
+IDX = (0, 1)
+END_GOAL = np.array([4.0, 3.0])
+
+# A scripted two-segment episode on states (x, y, t); f(s) = (x, y).
+S = np.array([[0, 0, 0], [1, 0, 1], [2, 0, 2], [3, 0, 3], [3, 1, 4], [3, 2, 5]], dtype=np.float64)
+A = np.array([[1, 0], [1, 0], [1, 0], [0, 1], [0, 1]], dtype=np.float64)
+SUBGOAL_1 = np.array([2.0, 0.2])  # reached after 2 of H = 3 steps (distance 0.2), not tested
+SUBGOAL_2 = np.array([5.0, 0.0])  # tested and missed in 3 steps (ends at (3, 2))
+
+
+def assert_transition(tr, state, action, reward, next_state, goal, discount):
+    np.testing.assert_array_equal(tr.state, state)
+    np.testing.assert_array_equal(tr.action, action)
+    assert tr.reward == reward
+    np.testing.assert_array_equal(tr.next_state, next_state)
+    np.testing.assert_allclose(tr.goal, goal)
+    assert tr.discount == discount
+
+
+def test_low_level_hindsight_action_and_goal_transitions():
+    low = low_level_action_transitions(S[0:3], A[0:2], SUBGOAL_1, IDX, THRESHOLD, GAMMA)
+    assert len(low) == 2
+    assert_transition(low[0], S[0], A[0], -1.0, S[1], SUBGOAL_1, GAMMA)  # (1, 0) is 1.02 away: -1, gamma
+    assert_transition(low[1], S[1], A[1], 0.0, S[2], SUBGOAL_1, 0.0)  # reached: 0, discount 0
+    # Second segment: never within 0.5 of (5, 0)
+    low2 = low_level_action_transitions(S[2:6], A[2:5], SUBGOAL_2, IDX, THRESHOLD, GAMMA)
+    for t, tr in enumerate(low2):
+        assert_transition(tr, S[2 + t], A[2 + t], -1.0, S[3 + t], SUBGOAL_2, GAMMA)
+    # Hindsight goals: k = 2 (the final state (3, 2)) and k = 0 (the first next state (3, 0))
+    her = hindsight_goal_transitions(low2, IDX, [2, 0], THRESHOLD, GAMMA)
+    assert len(her) == 3 + 1
+    assert_transition(her[0], S[2], A[2], -1.0, S[3], [3, 2], GAMMA)  # (3, 0) is 2 away from (3, 2)
+    assert_transition(her[1], S[3], A[3], -1.0, S[4], [3, 2], GAMMA)  # (3, 1) is 1 away
+    assert_transition(her[2], S[4], A[4], 0.0, S[5], [3, 2], 0.0)  # the relabelled goal itself
+    assert_transition(her[3], S[2], A[2], 0.0, S[3], [3, 0], 0.0)
+
+
+def test_high_level_hindsight_action_goal_and_subgoal_testing_transitions():
+    seg1, test1 = high_level_segment_transitions(S[0], SUBGOAL_1, S[2], END_GOAL, False, False, IDX, THRESHOLD, H, GAMMA)
+    seg2, test2 = high_level_segment_transitions(S[2], SUBGOAL_2, S[5], END_GOAL, False, True, IDX, THRESHOLD, H, GAMMA)
+    # Hindsight action: the action is the position reached, f(s_end); end goal not reached: -1, gamma
+    assert_transition(seg1, S[0], [2, 0], -1.0, S[2], END_GOAL, GAMMA)
+    assert_transition(seg2, S[2], [3, 2], -1.0, S[5], END_GOAL, GAMMA)
+    assert test1 is None  # not tested
+    # Subgoal testing: the proposed subgoal (5, 0) missed -> penalty -H, discount 0
+    assert_transition(test2, S[2], SUBGOAL_2, -float(H), S[5], END_GOAL, 0.0)
+    # Hindsight goals over the episode's top-level transitions: k = 1 (final (3, 2)) and k = 0 ((2, 0))
+    her = hindsight_goal_transitions([seg1, seg2], IDX, [1, 0], END_THRESHOLD, GAMMA)
+    assert len(her) == 2 + 1
+    assert_transition(her[0], S[0], [2, 0], -1.0, S[2], [3, 2], GAMMA)
+    assert_transition(her[1], S[2], [3, 2], 0.0, S[5], [3, 2], 0.0)
+    assert_transition(her[2], S[0], [2, 0], 0.0, S[2], [2, 0], 0.0)
+
+
+def test_reached_tested_subgoal_and_end_goal_give_no_penalty():
+    seg, test = high_level_segment_transitions(S[0], SUBGOAL_1, S[2], END_GOAL, True, True, IDX, THRESHOLD, H, GAMMA)
+    assert test is None  # tested but reached
+    assert_transition(seg, S[0], [2, 0], 0.0, S[2], END_GOAL, 0.0)  # the env reports success: 0, no bootstrap
+
+
+def test_hindsight_indices_include_the_final_state():
+    rng = np.random.default_rng(0)
+    for n in (1, 2, 7):
+        indices = sample_hindsight_indices(n, 3, rng)
+        assert indices[0] == n - 1 and len(indices) == min(3, n) and all(0 <= k < n for k in indices)
+    assert sample_hindsight_indices(0, 3, rng) == []
+    with pytest.raises(ValueError, match="outside"):
+        hindsight_goal_transitions([], IDX, [0], THRESHOLD, GAMMA)
+
+
+SMALL = dict(c=4, goal_threshold=0.5, learning_starts=50, batch_size=16, policy_kwargs=dict(net_arch=[16, 16]), seed=0)
+
+
+def test_critic_output_is_bounded_for_arbitrary_inputs():
+    model = HAC(PointEnv(), high_level_q_bound=7.0, **SMALL)
+    policy = model.policy
+    th.manual_seed(0)
+    for net in (policy.low_level_critic, policy.high_level_critic):  # make the raw outputs huge, both signs
+        for p in net.parameters():
+            p.data.mul_(50.0)
+    low_in = th.randn(1000, policy.low_level_critic.layers[0].in_features) * 1e3
+    high_in = th.randn(1000, policy.high_level_critic.layers[0].in_features) * 1e3
+    for q, bound in ((policy.low_level_q(low_in), 4.0), (policy.high_level_q(high_in), 7.0)):
+        assert q.shape == (2, 1000)
+        assert bool(((q >= -bound) & (q <= 0)).all())
+        assert q.min() < -0.99 * bound and q.max() > -0.01 * bound  # both ends are reachable
+
+
+def test_stored_transitions_follow_the_sparse_rules():
+    model = HAC(PointEnv(), **SMALL)
+    model.learn(300)
+    for buffer, penalty in ((model.replay_buffer, None), (model.high_level_replay_buffer, -4.0)):
+        n = buffer.size()
+        rewards, dones = buffer.rewards[:n, 0], buffer.dones[:n, 0]
+        allowed = {-1.0, 0.0} | ({penalty} if penalty else set())
+        assert set(np.unique(rewards)) <= allowed
+        np.testing.assert_array_equal(dones, rewards != -1.0)  # reached goals and penalties do not bootstrap
+    n = model.high_level_replay_buffer.size()
+    assert (model.high_level_replay_buffer.rewards[:n] == -4.0).any()  # some tested subgoal was missed
+    assert np.abs(model.high_level_replay_buffer.actions[:n]).max() <= 1.0
+    # AntMaze-style subgoal range on the toy env: origin and target (3, 0) widened by the bound 2
+    assert model.subgoal_range == [[-2.0, -2.0], [5.0, 2.0]] and model.end_goal == [3.0, 0.0]
+
+
+def rollout_actions(model, n_steps=150):
+    env = PointEnv()
+    obs, _ = env.reset(seed=5)
+    state, start, actions = None, np.ones(1, dtype=bool), []
+    for _ in range(n_steps):
+        action, state = model.predict(obs[None], state=state, episode_start=start, deterministic=True)
+        actions.append(action[0])
+        obs, _, terminated, truncated, _ = env.step(action[0])
+        start = np.array([terminated or truncated])
+        if start[0]:
+            obs, _ = env.reset()
+    return np.array(actions)
+
+
+def test_save_load_same_actions_learn_after_load_and_buffers(tmp_path):
+    model = HAC(PointEnv(), **SMALL)
+    model.learn(300)
+    model.save(tmp_path / "hac")
+    loaded = HAC.load(tmp_path / "hac.zip", env=PointEnv())
+    np.testing.assert_array_equal(rollout_actions(model), rollout_actions(loaded))
+    for (name, a), (_, b) in zip(model.policy.state_dict().items(), loaded.policy.state_dict().items()):
+        th.testing.assert_close(a, b, msg=name)
+    for name in loaded._get_torch_save_params()[0][1:]:
+        opt_a = model.policy.get_submodule(name.split(".")[1]).optimizer.state_dict()
+        opt_b = loaded.policy.get_submodule(name.split(".")[1]).optimizer.state_dict()
+        assert len(opt_a["state"]) > 0
+        for sa, sb in zip(opt_a["state"].values(), opt_b["state"].values()):
+            th.testing.assert_close(sa["exp_avg"], sb["exp_avg"])
+    assert loaded.subgoal_range == model.subgoal_range and loaded.end_goal_threshold == model.end_goal_threshold
+    model.save_replay_buffer(tmp_path / "buffers")
+    loaded.load_replay_buffer(tmp_path / "buffers.pkl")
+    np.testing.assert_array_equal(loaded.high_level_replay_buffer.rewards, model.high_level_replay_buffer.rewards)
+    assert loaded.replay_buffer.size() == model.replay_buffer.size() > 300  # hindsight goals add transitions
+    loaded.learn(100, reset_num_timesteps=False)
+    assert loaded.num_timesteps == 400
+    with pytest.raises(ValueError, match="saved with c=4, but this model has c=5"):
+        HAC(PointEnv(), **{**SMALL, "c": 5}).load_replay_buffer(tmp_path / "buffers.pkl")
+
+
+# The cheap CI task of tests/test_learning.py (a point travelling 5 units to (4, 3), 40-step episodes).
+TASK = dict(target=(4.0, 3.0), max_episode_steps=40, start_noise=1.0)
+HYPER = dict(
+    c=5, goal_threshold=0.5, end_goal_threshold=0.5, learning_starts=500, learning_rate=1e-3, actor_learning_rate=1e-3,
+    high_level_exploration_noise=0.2, low_level_exploration_noise=0.2,
+    high_level_target_policy_noise=0.2, high_level_target_noise_clip=0.5,
+    low_level_target_policy_noise=0.2, low_level_target_noise_clip=0.5,
+    policy_kwargs=dict(net_arch=[64, 64]), seed=0,
+)
+
+
+@pytest.mark.slow
+def test_hac_learns_to_reach_the_target():
+    model = HAC(PointEnv(**TASK), **HYPER)
+    rates = [evaluate_success(model, PointEnv(**TASK), 20, seed=1000).success_rate]
+    model.learn(3000)
+    rates.append(evaluate_success(model, PointEnv(**TASK), 20, seed=1000).success_rate)
+    while model.num_timesteps < 5000 and max(rates) < 0.8:
+        model.learn(1000, reset_num_timesteps=False)
+        rates.append(evaluate_success(model, PointEnv(**TASK), 20, seed=1000).success_rate)
+    assert rates[0] == 0.0 and max(rates) >= 0.8, rates  # seed 0, measured here: 0.0 untrained, 1.0 after 3000 steps
+
+
+@pytest.mark.parametrize("env", ["AntMaze", "AntPush"])
+def test_learn_on_ant_tasks(env):
+    model = HAC(env, learning_starts=100, batch_size=16, policy_kwargs=dict(net_arch=[32, 32]), seed=0)
+    model.learn(300)
+    logged = model.logger.name_to_value
+    assert model._n_updates == 200
+    for key in ("train/low/critic_loss", "train/low/actor_loss", "train/high/critic_loss", "rollout/subgoal_success_rate"):
+        assert key in logged, key
+    low, high = model.subgoal_range
+    expected = {"AntMaze": ([-4, -4], [20, 20]), "AntPush": ([-12, -4], [12, 20])}[env]
+    np.testing.assert_allclose([low, high], expected)
+    assert model.end_goal == {"AntMaze": [0.0, 16.0], "AntPush": [0.0, 19.0]}[env] and model.end_goal_threshold == 5.0
