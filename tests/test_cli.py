@@ -45,7 +45,7 @@ def test_plot_writes_png_and_svg_with_one_line_per_algorithm(logs, tmp_path):
 def test_plot_command(logs, tmp_path, capsys):
     cli_main(["plot", "-f", str(logs), "--env", "AntMaze", "--algos", "hrl2e", "hiro", "-o", str(tmp_path / "p.png")])
     assert (tmp_path / "p.png").is_file() and (tmp_path / "p.svg").is_file()
-    with pytest.raises(SystemExit, match=r"'td3'.*\['hiro', 'hrl2e'"):
+    with pytest.raises(SystemExit, match=r"'td3'.*'hiro', 'hrl2e'"):
         cli_main(["plot", "-f", str(logs), "--algos", "td3"])
     with pytest.raises(SystemExit, match="no evaluation logs"):
         cli_main(["plot", "-f", str(tmp_path / "empty"), "--algos", "hrl2e"])
@@ -59,7 +59,7 @@ def saved_model(tmp_path_factory):
 
 
 def test_evaluate_errors_name_the_accepted_values(saved_model):
-    with pytest.raises(SystemExit, match=r"'hac2'.*\['hiro', 'hrl2e'"):
+    with pytest.raises(SystemExit, match=r"'hac2'.*'hiro', 'hrl2e'"):
         cli_main(["evaluate", str(saved_model), "--algo", "hac2", "--env", "AntMaze"])
     with pytest.raises(SystemExit, match="pass --algo"):
         cli_main(["evaluate", str(saved_model), "--env", "AntMaze"])

@@ -61,7 +61,7 @@ def test_yaml_key_typo_names_the_key_and_the_accepted_ones(tmp_path):
 
 
 def test_unknown_algo_and_env_name_the_accepted_ones():
-    with pytest.raises(SystemExit, match=r"'td4'.*\['hiro', 'hrl2e'"):
+    with pytest.raises(SystemExit, match=r"'td4'.*'hiro', 'hrl2e'"):
         train.main(["--algo", "td4", "--env", DEFAULT_ENV])
     with pytest.raises(SystemExit, match=r"'AntMase'.*AntMaze"):
         train.main(["--algo", "hrl2e", "--env", "AntMase"])
