@@ -20,10 +20,11 @@ from typing import Any
 
 import yaml
 
+from sb3_hrl2e.hac import HAC
 from sb3_hrl2e.hiro import HIRO
 from sb3_hrl2e.hrl2e import HRL2E
 
-ALGORITHMS: dict[str, type] = {"hrl2e": HRL2E, "hiro": HIRO}
+ALGORITHMS: dict[str, type] = {"hrl2e": HRL2E, "hiro": HIRO, "hac": HAC}
 
 # Keys of a zoo YAML entry that rl_zoo3's ExperimentManager consumes itself (not constructor args).
 ZOO_KEYS = frozenset(

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import torch as th
 
-from sb3_hrl2e import HIRO, HRL2E
+from sb3_hrl2e import HAC, HIRO, HRL2E
 from sb3_hrl2e.common.numerics import NonFiniteError
 from tests.test_save_load import SMALL, rollout_actions
 from tests.toy_env import PointEnv
@@ -118,6 +118,8 @@ def test_truncated_or_foreign_files_are_refused(tmp_path):
         HIRO.load(tmp_path / "notes.zip")
     with pytest.raises(ValueError, match=r"holds a HIRO agent, not HRL2E: load it with HIRO.load\(\)"):
         HRL2E.load(tmp_path / "hiro.zip")
+    with pytest.raises(ValueError, match=r"holds a HIRO agent, not HAC: load it with HIRO.load\(\)"):
+        HAC.load(tmp_path / "hiro.zip")
     with pytest.raises(FileNotFoundError, match="no agent file"):
         HRL2E.load(tmp_path / "missing")
     assert HIRO.load(tmp_path / "hiro").n_low_level_policies == 1  # the suffix may be omitted, as in SB3

@@ -11,11 +11,9 @@ from sb3_hrl2e.cli import main as cli_main
 
 # tiny overrides so a build is fast; the YAML keys themselves are still checked
 TINY = dict(policy_kwargs="dict(net_arch=[32, 32])", buffer_size=100)
-# a few hundred steps of training through the zoo
-TINY_PARAMS = [
-    "learning_starts:100", "gate_learning_starts:150", "batch_size:16", "gate_batch_size:16",
-    "buffer_size:1000", 'policy_kwargs:"dict(net_arch=[32, 32])"',
-]
+# a few hundred steps of training through the zoo (the gate settings exist only where there are Gates)
+TINY_PARAMS = ["learning_starts:100", "batch_size:16", "buffer_size:1000", 'policy_kwargs:"dict(net_arch=[32, 32])"']
+GATE_PARAMS = ["gate_learning_starts:150", "gate_batch_size:16"]
 DEFAULT_ENV = "hrl2e/AntMaze-v0"
 
 
@@ -81,7 +79,7 @@ def test_launcher_trains_in_zoo_layout_and_evaluate_prints_success(algo, tmp_pat
         "--algo", algo, "--env", "AntMaze", "-n", "300", "-f", str(logs), "--seed", "0",
         "--eval-freq", "200", "--eval-episodes", "1", "--num-threads", "1",
         "--env-kwargs", "max_episode_steps:100", "--eval-env-kwargs", "max_episode_steps:30",
-        "-params", *TINY_PARAMS,
+        "-params", *TINY_PARAMS, *(GATE_PARAMS if algo in ("hrl2e", "hiro") else []),
     ])
     run = logs / algo / "hrl2e-AntMaze-v0_1"
     model_path = run / "hrl2e-AntMaze-v0.zip"

@@ -19,13 +19,11 @@ import os
 import pathlib
 import tempfile
 import zipfile
-from typing import Any, BinaryIO, Callable, Union
+from typing import Any, BinaryIO, Callable, ClassVar, Union
 
 from stable_baselines3.common.save_util import load_from_pkl, save_to_pkl
 
 PathLike = Union[str, os.PathLike]
-
-REPLAY_BUFFER_KEYS = ("n_low_level_policies", "c", "low_level", "high_level", "gates")
 
 
 def _with_suffix(path: PathLike, suffix: str) -> pathlib.Path:
@@ -60,35 +58,6 @@ def atomic_write(path: Union[PathLike, BinaryIO], suffix: str, write: Callable[[
         raise
 
 
-def atomic_save_zip(path: Union[PathLike, BinaryIO], save: Callable[[BinaryIO], None]) -> None:
-    """Atomic ``model.save``: ``save`` is SB3's save applied to an open file."""
-    atomic_write(path, "zip", save)
-
-
-def atomic_save_replay_buffer(path: Union[PathLike, BinaryIO], buffers: dict[str, Any], verbose: int = 0) -> None:
-    """Atomically pickle the hierarchy's buffers (a dict with ``REPLAY_BUFFER_KEYS``)."""
-    atomic_write(path, "pkl", lambda file: save_to_pkl(file, buffers, verbose))
-
-
-def check_replay_buffers(path: Union[PathLike, BinaryIO], n_low_level_policies: int, c: int, verbose: int = 0) -> dict[str, Any]:
-    """Load buffers saved by ``save_replay_buffer`` and check they fit a model with this K and c.
-
-    :raises ValueError: the file holds something else, or buffers of another K or c
-    """
-    buffers = load_from_pkl(path, verbose)
-    if not isinstance(buffers, dict) or not all(key in buffers for key in REPLAY_BUFFER_KEYS):
-        raise ValueError(
-            f"{path} does not hold hierarchical replay buffers (expected a dict with keys {REPLAY_BUFFER_KEYS}, "
-            f"as written by save_replay_buffer), got {type(buffers).__name__}"
-        )
-    for key, expected in (("n_low_level_policies", n_low_level_policies), ("c", c)):
-        if buffers[key] != expected:
-            raise ValueError(
-                f"replay buffers in {path} were saved with {key}={buffers[key]}, but this model has {key}={expected}"
-            )
-    return buffers
-
-
 def check_agent_zip(path: Union[PathLike, BinaryIO], algorithm_name: str) -> None:
     """Check that ``path`` is a complete agent ``.zip`` saved by ``algorithm_name`` before loading it.
 
@@ -120,3 +89,59 @@ def check_agent_zip(path: Union[PathLike, BinaryIO], algorithm_name: str) -> Non
     if saved_by != algorithm_name:
         hint = f"load it with {saved_by}.load()" if saved_by else "it was not saved by sb3-hrl2e"
         raise ValueError(f"{candidate} holds a {saved_by or 'non-sb3-hrl2e'} agent, not {algorithm_name}: {hint}")
+
+
+class CheckedSaveLoadMixin:
+    """Atomic ``save`` / ``save_replay_buffer`` and checked ``load`` / ``load_replay_buffer`` for an
+    SB3 algorithm with several replay buffers (put it before the SB3 base class).
+
+    The replay-buffer file is one pickle holding every buffer named in ``replay_buffer_attributes``
+    plus the settings in ``replay_buffer_settings``; loading refuses a file of another format or
+    saved with other settings (e.g. another ensemble size K).
+    """
+
+    #: what kind of buffers the file holds (algorithms sharing a format share buffer files)
+    replay_buffer_format: ClassVar[str]
+    #: key in the file -> attribute holding that buffer
+    replay_buffer_attributes: ClassVar[dict[str, str]]
+    #: attributes that must match between the saving and the loading model
+    replay_buffer_settings: ClassVar[tuple[str, ...]]
+
+    @classmethod
+    def load(cls, path: Any, env: Any = None, device: Any = "auto", **kwargs: Any) -> Any:
+        """SB3's ``load``, after ``check_agent_zip`` has checked the file is a complete agent of this class."""
+        check_agent_zip(path, cls.__name__)
+        return super().load(path, env=env, device=device, **kwargs)  # type: ignore[misc]
+
+    def save(self, path: Any, exclude: Any = None, include: Any = None) -> None:
+        """SB3's ``save`` (every network and optimizer in one ``.zip``), written atomically."""
+        self.algorithm_name = type(self).__name__
+        parent = super()
+        atomic_write(path, "zip", lambda file: parent.save(file, exclude=exclude, include=include))  # type: ignore[misc]
+
+    def save_replay_buffer(self, path: Any) -> None:
+        """Save every replay buffer of the model together, atomically."""
+        payload = {"format": self.replay_buffer_format}
+        payload.update({key: getattr(self, key) for key in self.replay_buffer_settings})
+        payload.update({key: getattr(self, attr) for key, attr in self.replay_buffer_attributes.items()})
+        atomic_write(path, "pkl", lambda file: save_to_pkl(file, payload, getattr(self, "verbose", 0)))
+
+    def load_replay_buffer(self, path: Any, truncate_last_traj: bool = True) -> None:
+        """Load buffers written by ``save_replay_buffer`` of a model with the same settings.
+
+        :raises ValueError: the file holds something else, or buffers saved with other settings
+        """
+        payload = load_from_pkl(path, getattr(self, "verbose", 0))
+        names = tuple(self.replay_buffer_attributes)
+        if not isinstance(payload, dict) or payload.get("format") != self.replay_buffer_format or not all(k in payload for k in names):
+            raise ValueError(
+                f"{path} does not hold {self.replay_buffer_format} replay buffers "
+                f"(a file written by {type(self).__name__}.save_replay_buffer with {names})"
+            )
+        for key in self.replay_buffer_settings:
+            expected = getattr(self, key)
+            if payload.get(key) != expected:
+                raise ValueError(f"replay buffers in {path} were saved with {key}={payload.get(key)}, but this model has {key}={expected}")
+        for key, attr in self.replay_buffer_attributes.items():
+            payload[key].device = self.device  # type: ignore[attr-defined]
+            setattr(self, attr, payload[key])

@@ -12,12 +12,11 @@ import torch as th
 from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.policies import BasePolicy
-from stable_baselines3.common.save_util import load_from_pkl
 from stable_baselines3.common.type_aliases import GymEnv, Schedule
 from stable_baselines3.common.utils import polyak_update, update_learning_rate
 from stable_baselines3.common.vec_env import VecEnv
 
-from sb3_hrl2e.common.io import atomic_save_replay_buffer, atomic_save_zip
+from sb3_hrl2e.common.io import CheckedSaveLoadMixin
 from sb3_hrl2e.common.numerics import check_finite
 from sb3_hrl2e.common.wrappers import GoalConditionedAntWrapper, make_goal_conditioned_env
 from sb3_hrl2e.hac.policies import HACPolicy, HACState
@@ -71,7 +70,7 @@ def default_end_goal_threshold(unwrapped: Any, goal_threshold: float) -> float:
     return float(goal_threshold)
 
 
-class HAC(OffPolicyAlgorithm):
+class HAC(CheckedSaveLoadMixin, OffPolicyAlgorithm):
     """HAC with two levels: a top level proposing ABSOLUTE subgoals in goal space (f(s)
     coordinates) towards the end goal, and a bottom level with at most H = ``c`` attempts per
     subgoal; sparse rewards (-1 until reached, 0 when reached) and Q bounded to [-H, 0] per level.
@@ -144,6 +143,9 @@ class HAC(OffPolicyAlgorithm):
     """
 
     policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {"MlpPolicy": HACPolicy}
+    replay_buffer_format = "HAC"
+    replay_buffer_attributes = {"low_level": "replay_buffer", "high_level": "high_level_replay_buffer"}
+    replay_buffer_settings = ("c",)
     policy: HACPolicy
     replay_buffer: ReplayBuffer
 
@@ -515,30 +517,6 @@ class HAC(OffPolicyAlgorithm):
         progress_bar: bool = False,
     ) -> SelfHAC:
         return super().learn(total_timesteps, callback, log_interval, tb_log_name, reset_num_timesteps, progress_bar)
-
-    def save(self, path: Any, exclude: Any = None, include: Any = None) -> None:
-        """Save both levels (actors, twin critics, targets) and every optimizer in one ``.zip``,
-        atomically (temporary file + rename)."""
-        atomic_save_zip(path, lambda f: super(HAC, self).save(f, exclude=exclude, include=include))
-
-    def save_replay_buffer(self, path: Any) -> None:
-        """Save both levels' buffers together (atomically); the unfinished episode is not included."""
-        buffers = {"algorithm": "HAC", "c": self.c, "low_level": self.replay_buffer, "high_level": self.high_level_replay_buffer}
-        atomic_save_replay_buffer(path, buffers, self.verbose)
-
-    def load_replay_buffer(self, path: Any, truncate_last_traj: bool = True) -> None:
-        """Load buffers saved by ``save_replay_buffer``; they must come from a HAC model with the same H (``c``).
-
-        :raises ValueError: the file holds something else, or buffers of another H
-        """
-        buffers = load_from_pkl(path, self.verbose)
-        if not isinstance(buffers, dict) or buffers.get("algorithm") != "HAC" or not {"c", "low_level", "high_level"} <= set(buffers):
-            raise ValueError(f"{path} does not hold HAC replay buffers (as written by HAC.save_replay_buffer)")
-        if buffers["c"] != self.c:
-            raise ValueError(f"replay buffers in {path} were saved with c={buffers['c']}, but this model has c={self.c}")
-        self.replay_buffer, self.high_level_replay_buffer = buffers["low_level"], buffers["high_level"]
-        for buffer in (self.replay_buffer, self.high_level_replay_buffer):
-            buffer.device = self.device
 
     def _excluded_save_params(self) -> list[str]:
         return super()._excluded_save_params() + [

@@ -19,7 +19,7 @@ from stable_baselines3.common.vec_env import VecEnv
 from sb3_hrl2e.common.buffers import GateDatabase, HighLevelReplayBuffer
 from sb3_hrl2e.common.correction import off_policy_correction
 from sb3_hrl2e.common.goals import gate_score, goal_transition, intrinsic_reward
-from sb3_hrl2e.common.io import atomic_save_replay_buffer, atomic_save_zip, check_agent_zip, check_replay_buffers
+from sb3_hrl2e.common.io import CheckedSaveLoadMixin
 from sb3_hrl2e.common.numerics import NonFiniteError, check_finite
 from sb3_hrl2e.common.wrappers import GoalConditionedAntWrapper, make_goal_conditioned_env
 from sb3_hrl2e.hrl2e.policies import HierarchyState, HRL2EPolicy
@@ -61,7 +61,7 @@ def _is_goal_conditioned(env: gym.Env) -> bool:
     return False
 
 
-class HRL2E(OffPolicyAlgorithm):
+class HRL2E(CheckedSaveLoadMixin, OffPolicyAlgorithm):
     """HRL2E: a high-level TD3 proposing relative goals every ``c`` steps, and a ``LowLevelEnsemble``
     of K TD3 members reaching them, one member per goal chosen by ``Gates``.
 
@@ -135,6 +135,9 @@ class HRL2E(OffPolicyAlgorithm):
     """
 
     policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {"MlpPolicy": HRL2EPolicy}
+    replay_buffer_format = "HRL2E"  # HIRO's buffers are HRL2E buffers with K = 1
+    replay_buffer_attributes = {"low_level": "replay_buffer", "high_level": "high_level_replay_buffer", "gates": "gate_replay_buffer"}
+    replay_buffer_settings = ("n_low_level_policies", "c")
     policy: HRL2EPolicy
     replay_buffer: ReplayBuffer
 
@@ -225,7 +228,6 @@ class HRL2E(OffPolicyAlgorithm):
             sde_support=False,
             supported_action_spaces=(gym.spaces.Box,),
         )
-        self.algorithm_name = type(self).__name__
         self.n_low_level_policies = n_low_level_policies
         self.c = c
         self.actor_learning_rate = actor_learning_rate
@@ -630,42 +632,6 @@ class HRL2E(OffPolicyAlgorithm):
         progress_bar: bool = False,
     ) -> SelfHRL2E:
         return super().learn(total_timesteps, callback, log_interval, tb_log_name, reset_num_timesteps, progress_bar)
-
-    @classmethod
-    def load(cls, path: Any, env: Optional[GymEnv] = None, device: Union[th.device, str] = "auto", **kwargs: Any):
-        """Load an agent saved by this class's ``save`` (see SB3's ``load`` for the other arguments).
-
-        The file is checked first (complete zip, saved by this algorithm); see ``sb3_hrl2e.common.io``
-        for what loading trusts.
-        """
-        check_agent_zip(path, cls.__name__)
-        return super().load(path, env=env, device=device, **kwargs)
-
-    def save(self, path: Any, exclude: Any = None, include: Any = None) -> None:
-        """Save everything (both levels, all K members with targets, the Gates, every optimizer) in
-        one ``.zip``; written to a temporary file and renamed, so an interrupted save leaves any
-        previous file intact."""
-        atomic_save_zip(path, lambda f: super(HRL2E, self).save(f, exclude=exclude, include=include))
-
-    def save_replay_buffer(self, path: Any) -> None:
-        """Save the low-level, high-level and gate buffers together (atomically)."""
-        buffers = {
-            "n_low_level_policies": self.n_low_level_policies,
-            "c": self.c,
-            "low_level": self.replay_buffer,
-            "high_level": self.high_level_replay_buffer,
-            "gates": self.gate_replay_buffer,
-        }
-        atomic_save_replay_buffer(path, buffers, self.verbose)
-
-    def load_replay_buffer(self, path: Any, truncate_last_traj: bool = True) -> None:
-        """Load buffers saved by ``save_replay_buffer``; they must come from a model with the same K and c."""
-        buffers = check_replay_buffers(path, self.n_low_level_policies, self.c, self.verbose)
-        self.replay_buffer = buffers["low_level"]
-        self.high_level_replay_buffer = buffers["high_level"]
-        self.gate_replay_buffer = buffers["gates"]
-        for buffer in (self.replay_buffer, self.high_level_replay_buffer, self.gate_replay_buffer):
-            buffer.device = self.device
 
     def _excluded_save_params(self) -> list[str]:
         return super()._excluded_save_params() + [

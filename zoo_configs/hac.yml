@@ -1,0 +1,45 @@
+# HAC hyperparameters in rl-baselines3-zoo's format, keyed by gymnasium env id ("default" for any
+# other id), mirroring hrl2e.yml's entries. Every key is a HAC constructor argument or one the zoo
+# consumes itself; tests/test_zoo.py builds a model from each entry. Shared settings are HRL2E's
+# (HRL2E paper Sec. V: "we keep the shared parameter settings consistent"); HAC's own: H = c = 10,
+# subgoal threshold 1.5, subgoal testing lambda = 0.3 (Levy et al., ICLR 2019).
+
+# HIRO's AntMaze (target (0, 16), 1500-step training episodes)
+hrl2e/AntMaze-v0: &hiro_ant
+  n_timesteps: !!float 1e6
+  policy: MlpPolicy
+  c: 10
+  goal_threshold: 1.5
+  subgoal_test_rate: 0.3
+  n_hindsight_goals: 3
+  learning_rate: !!float 1e-3
+  actor_learning_rate: !!float 1e-4
+  buffer_size: 200000
+  learning_starts: 5000
+  batch_size: 100
+  tau: 0.005
+  gamma: 0.99
+  policy_kwargs: "dict(net_arch=[300, 300])"
+  env_wrapper: sb3_hrl2e.common.wrappers.GoalConditionedAntWrapper
+  monitor_kwargs: "dict(info_keywords=('is_success',))"
+
+# HIRO's AntPush (target (0, 19), 1000-step training episodes)
+hrl2e/AntPush-v0:
+  <<: *hiro_ant
+
+# gymnasium-robotics mazes: the end goal is the episode's desired goal; success within 0.45
+AntMaze_UMaze-v5: &robotics_maze
+  <<: *hiro_ant
+  goal_threshold: 0.5
+  monitor_kwargs: "dict(info_keywords=('success',))"
+
+PointMaze_UMaze-v3:
+  <<: *robotics_maze
+  n_timesteps: !!float 3e5
+  learning_starts: 1000
+  goal_threshold: 0.3
+  policy_kwargs: "dict(net_arch=[64, 64])"
+
+default:
+  <<: *robotics_maze
+  monitor_kwargs: "dict()"
