@@ -95,3 +95,13 @@ def test_zoo_style_vecenv_of_the_raw_task_trains_and_predicts():
     assert obs.dtype == np.float64
     action, state = model.predict(obs, episode_start=np.ones(1, dtype=bool), deterministic=True)
     assert action.shape == (1, 8) and np.abs(action).max() <= 30 and state.steps_left[0] == model.c - 1
+
+
+def test_target_networks_stay_in_eval_mode():
+    model = HRL2E(PointEnv(), learning_starts=20, **SMALL)
+    model.learn(40)
+    policy = model.policy
+    policy.set_training_mode(True)
+    assert policy.low_level_critic.training and policy.gates.training
+    assert not any(net.training for net in (policy.low_level_actor_target, policy.low_level_critic_target,
+                                            policy.high_level_actor_target, policy.high_level_critic_target))

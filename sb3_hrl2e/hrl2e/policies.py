@@ -139,6 +139,13 @@ class HRL2EPolicy(BasePolicy):
             self.gates = VectorizedMLP(gate_dim, 1, k, self.net_arch)
             self.gates.optimizer = make(self.gates.parameters(), lr=self.gate_learning_rate, **kw)
 
+    def set_training_mode(self, mode: bool) -> None:
+        """Switch the trained networks to train/eval mode; target networks always stay in eval mode."""
+        for net in (self.high_level_actor, self.high_level_critic, self.low_level_actor, self.low_level_critic, self.gates):
+            if net is not None:
+                net.train(mode)
+        self.training = mode
+
     @property
     def use_gates(self) -> bool:
         """Gates exist only when there is a choice to make (K > 1); HIRO has none."""
