@@ -44,9 +44,21 @@ def test_unknown_env_name_lists_known_names():
         HRL2E("AntLabyrinth")
 
 
-def test_discrete_actions_are_rejected():
+class _ActionSpaceEnv(PointEnv):
+    def __init__(self, action_space):
+        super().__init__()
+        self.action_space = action_space
+
+
+@pytest.mark.parametrize("space", [gym.spaces.Discrete(3), gym.spaces.MultiDiscrete([2, 3])])
+def test_discrete_actions_are_rejected(space):
     with pytest.raises(ValueError, match="Box"):
-        HRL2E(gym.make("CartPole-v1"))
+        HRL2E(_ActionSpaceEnv(space))
+
+
+def test_observation_without_torso_position_is_rejected():
+    with pytest.raises(ValueError, match="torso"):
+        HRL2E(gym.make("Pendulum-v1"))
 
 
 @pytest.mark.parametrize(
