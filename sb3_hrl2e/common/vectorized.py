@@ -10,6 +10,7 @@ separate ``nn.Linear`` layers.
 
 from __future__ import annotations
 
+import copy
 import math
 from typing import Optional
 
@@ -102,3 +103,10 @@ class VectorizedMLP(nn.Module):
             if i < len(self.layers) - 1:
                 x = self.activation(x)
         return th.tanh(x) if self.squash_output else x
+
+
+def frozen_copy(module: nn.Module) -> nn.Module:
+    """A target network: a deep copy without gradients, in eval mode."""
+    target = copy.deepcopy(module)
+    target.requires_grad_(False)
+    return target.train(False)

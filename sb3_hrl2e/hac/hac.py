@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from collections import deque
 from typing import Any, ClassVar, Optional, Sequence, TypeVar, Union
 
@@ -10,15 +9,12 @@ import gymnasium as gym
 import numpy as np
 import torch as th
 from stable_baselines3.common.buffers import ReplayBuffer
-from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import GymEnv, Schedule
 from stable_baselines3.common.utils import polyak_update, update_learning_rate
-from stable_baselines3.common.vec_env import VecEnv
 
-from sb3_hrl2e.common.io import CheckedSaveLoadMixin
+from sb3_hrl2e.common.base import HierarchicalAlgorithm, as_schedule, check_non_negative_numbers, check_positive_integers
 from sb3_hrl2e.common.numerics import check_finite
-from sb3_hrl2e.common.wrappers import GoalConditionedAntWrapper, make_goal_conditioned_env
 from sb3_hrl2e.hac.policies import HACPolicy, HACState
 from sb3_hrl2e.hac.transitions import (
     Transition,
@@ -27,7 +23,6 @@ from sb3_hrl2e.hac.transitions import (
     low_level_action_transitions,
     sample_hindsight_indices,
 )
-from sb3_hrl2e.hrl2e.hrl2e import _as_schedule, _goal_spec, _is_goal_conditioned
 
 SelfHAC = TypeVar("SelfHAC", bound="HAC")
 
@@ -70,7 +65,7 @@ def default_end_goal_threshold(unwrapped: Any, goal_threshold: float) -> float:
     return float(goal_threshold)
 
 
-class HAC(CheckedSaveLoadMixin, OffPolicyAlgorithm):
+class HAC(HierarchicalAlgorithm):
     """HAC with two levels: a top level proposing ABSOLUTE subgoals in goal space (f(s)
     coordinates) towards the end goal, and a bottom level with at most H = ``c`` attempts per
     subgoal; sparse rewards (-1 until reached, 0 when reached) and Q bounded to [-H, 0] per level.
@@ -183,16 +178,12 @@ class HAC(CheckedSaveLoadMixin, OffPolicyAlgorithm):
         device: Union[th.device, str] = "auto",
         _init_setup_model: bool = True,
     ):
-        if isinstance(env, str) and env in self.policy_aliases:
-            raise ValueError(f"HAC takes the environment first: HAC(env, policy={env!r}); got the policy name {env!r} where the env belongs")
-        for name, value in dict(c=c, batch_size=batch_size, buffer_size=buffer_size, policy_delay=policy_delay).items():
-            if not isinstance(value, (int, np.integer)) or value < 1:
-                raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
+        check_positive_integers(c=c, batch_size=batch_size, buffer_size=buffer_size, policy_delay=policy_delay)
         if not isinstance(n_hindsight_goals, (int, np.integer)) or n_hindsight_goals < 0:
             raise ValueError(f"n_hindsight_goals must be an integer >= 0, got {n_hindsight_goals!r}")
         if not 0 <= subgoal_test_rate <= 1:
             raise ValueError(f"subgoal_test_rate must be in [0, 1], got {subgoal_test_rate!r}")
-        for name, value in dict(
+        check_non_negative_numbers(
             goal_threshold=goal_threshold,
             high_level_exploration_noise=high_level_exploration_noise,
             low_level_exploration_noise=low_level_exploration_noise,
@@ -200,31 +191,22 @@ class HAC(CheckedSaveLoadMixin, OffPolicyAlgorithm):
             high_level_target_noise_clip=high_level_target_noise_clip,
             low_level_target_policy_noise=low_level_target_policy_noise,
             low_level_target_noise_clip=low_level_target_noise_clip,
-        ).items():
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
-                raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
-        if isinstance(env, str):
-            env = make_goal_conditioned_env(env)
+        )
         super().__init__(
             policy,
             env,
             learning_rate,
-            buffer_size=buffer_size,
-            learning_starts=learning_starts,
-            batch_size=batch_size,
-            tau=tau,
-            gamma=gamma,
-            train_freq=1,
-            gradient_steps=1,
-            policy_kwargs=policy_kwargs,
-            stats_window_size=stats_window_size,
-            tensorboard_log=tensorboard_log,
-            verbose=verbose,
-            device=device,
-            seed=seed,
-            support_multi_env=False,
-            sde_support=False,
-            supported_action_spaces=(gym.spaces.Box,),
+            buffer_size,
+            learning_starts,
+            batch_size,
+            tau,
+            gamma,
+            policy_kwargs,
+            stats_window_size,
+            tensorboard_log,
+            verbose,
+            seed,
+            device,
         )
         self.c = c
         self.goal_threshold = goal_threshold
@@ -249,7 +231,6 @@ class HAC(CheckedSaveLoadMixin, OffPolicyAlgorithm):
 
     def _derive_from_env(self) -> None:
         """Goal spec, end goal, end-goal threshold and subgoal range from the (wrapped) env."""
-        self.state_dim, self.goal_indices, goal_bound = _goal_spec(self.env)
         unwrapped = self.env.get_attr("unwrapped")[0]
         desired_goal_dim = self.observation_space.shape[0] - self.state_dim
         if self.end_goal is None and desired_goal_dim == 0:
@@ -260,21 +241,12 @@ class HAC(CheckedSaveLoadMixin, OffPolicyAlgorithm):
         if self.end_goal_threshold is None:
             self.end_goal_threshold = default_end_goal_threshold(unwrapped, self.goal_threshold)
         if self.subgoal_range is None:
-            low, high = default_subgoal_range(unwrapped, None if self.end_goal is None else np.asarray(self.end_goal), goal_bound)
+            low, high = default_subgoal_range(unwrapped, None if self.end_goal is None else np.asarray(self.end_goal), self.goal_bound)
             self.subgoal_range = [[float(x) for x in low], [float(x) for x in high]]
-
-    @staticmethod
-    def _wrap_env(env: GymEnv, verbose: int = 0, monitor_wrapper: bool = True) -> VecEnv:
-        """Wrap a gymnasium env in ``GoalConditionedAntWrapper`` (unless it is already), then as SB3 does."""
-        if isinstance(env, str):
-            env = make_goal_conditioned_env(env)
-        elif isinstance(env, gym.Env) and not _is_goal_conditioned(env):
-            env = GoalConditionedAntWrapper(env)
-        return OffPolicyAlgorithm._wrap_env(env, verbose, monitor_wrapper)
 
     def _setup_model(self) -> None:
         self._setup_lr_schedule()
-        self.actor_lr_schedule = _as_schedule(self.actor_learning_rate)
+        self.actor_lr_schedule = as_schedule(self.actor_learning_rate)
         self.set_random_seed(self.seed)
         self.policy = self.policy_class(
             self.observation_space,

@@ -12,7 +12,6 @@ subgoal range (absolute f(s) coordinates, HAC Sec. 4). Critic outputs are squash
 
 from __future__ import annotations
 
-import copy
 from typing import Any, NamedTuple, Optional, Sequence, Union
 
 import numpy as np
@@ -21,7 +20,7 @@ from gymnasium import spaces
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import Schedule
 
-from sb3_hrl2e.common.vectorized import VectorizedMLP
+from sb3_hrl2e.common.vectorized import VectorizedMLP, frozen_copy
 
 
 class HACState(NamedTuple):
@@ -34,12 +33,6 @@ class HACState(NamedTuple):
     subgoal: np.ndarray
     steps_left: np.ndarray
     testing: np.ndarray
-
-
-def _frozen_copy(module: th.nn.Module) -> th.nn.Module:
-    target = copy.deepcopy(module)
-    target.requires_grad_(False)
-    return target.train(False)
 
 
 class HACPolicy(BasePolicy):
@@ -122,10 +115,10 @@ class HACPolicy(BasePolicy):
         self.high_level_critic = VectorizedMLP(s + g + g, 1, 2, self.net_arch)
         self.low_level_actor = VectorizedMLP(s + g, a, 1, self.net_arch, squash_output=True)
         self.low_level_critic = VectorizedMLP(s + g + a, 1, 2, self.net_arch)
-        self.high_level_actor_target = _frozen_copy(self.high_level_actor)
-        self.high_level_critic_target = _frozen_copy(self.high_level_critic)
-        self.low_level_actor_target = _frozen_copy(self.low_level_actor)
-        self.low_level_critic_target = _frozen_copy(self.low_level_critic)
+        self.high_level_actor_target = frozen_copy(self.high_level_actor)
+        self.high_level_critic_target = frozen_copy(self.high_level_critic)
+        self.low_level_actor_target = frozen_copy(self.low_level_actor)
+        self.low_level_critic_target = frozen_copy(self.low_level_critic)
         make, kw, critic_lr = self.optimizer_class, self.optimizer_kwargs, lr_schedule(1)
         self.high_level_actor.optimizer = make(self.high_level_actor.parameters(), lr=self.actor_learning_rate, **kw)
         self.high_level_critic.optimizer = make(self.high_level_critic.parameters(), lr=critic_lr, **kw)

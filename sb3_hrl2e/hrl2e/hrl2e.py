@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from collections import deque
 from typing import Any, ClassVar, Optional, TypeVar, Union
 
@@ -10,18 +9,15 @@ import gymnasium as gym
 import numpy as np
 import torch as th
 from stable_baselines3.common.buffers import ReplayBuffer
-from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import GymEnv, Schedule
 from stable_baselines3.common.utils import polyak_update, update_learning_rate
-from stable_baselines3.common.vec_env import VecEnv
 
 from sb3_hrl2e.common.buffers import GateDatabase, HighLevelReplayBuffer
 from sb3_hrl2e.common.correction import off_policy_correction
 from sb3_hrl2e.common.goals import gate_score, goal_transition, intrinsic_reward
-from sb3_hrl2e.common.io import CheckedSaveLoadMixin
+from sb3_hrl2e.common.base import HierarchicalAlgorithm, as_schedule, check_non_negative_numbers, check_positive_integers
 from sb3_hrl2e.common.numerics import NonFiniteError, check_finite
-from sb3_hrl2e.common.wrappers import GoalConditionedAntWrapper, make_goal_conditioned_env
 from sb3_hrl2e.hrl2e.policies import HierarchyState, HRL2EPolicy
 
 SelfHRL2E = TypeVar("SelfHRL2E", bound="HRL2E")
@@ -29,39 +25,7 @@ SelfHRL2E = TypeVar("SelfHRL2E", bound="HRL2E")
 ENSEMBLE_TARGETS = ("member_action", "own_action")
 
 
-def _as_schedule(value: Union[float, Schedule]) -> Schedule:
-    """A learning rate as a schedule of the remaining progress (1 -> 0)."""
-    return value if callable(value) else lambda _: float(value)
-
-
-def _goal_spec(env: VecEnv) -> tuple[int, list[int], list[float]]:
-    """(state_dim, goal_indices, goal_bound) of a single-env VecEnv over a goal-conditioned task."""
-    try:
-        goal_space = env.get_attr("goal_space")[0]
-        return int(env.get_attr("state_dim")[0]), list(env.get_attr("goal_indices")[0]), list(goal_space.high)
-    except AttributeError:
-        pass
-    try:
-        indices = list(env.get_attr("goal_indices")[0])
-        bound = float(env.get_attr("subgoal_bound")[0])
-    except AttributeError:
-        raise ValueError(
-            "the environment does not expose the torso position: wrap it in "
-            "sb3_hrl2e.common.wrappers.GoalConditionedAntWrapper (in zoo configs: `env_wrapper: "
-            "sb3_hrl2e.common.wrappers.GoalConditionedAntWrapper`), or pass an env id / gymnasium env"
-        ) from None
-    return int(env.observation_space.shape[0]), indices, [bound] * len(indices)
-
-
-def _is_goal_conditioned(env: gym.Env) -> bool:
-    while isinstance(env, gym.Wrapper):
-        if isinstance(env, GoalConditionedAntWrapper):
-            return True
-        env = env.env
-    return False
-
-
-class HRL2E(CheckedSaveLoadMixin, OffPolicyAlgorithm):
+class HRL2E(HierarchicalAlgorithm):
     """HRL2E: a high-level TD3 proposing relative goals every ``c`` steps, and a ``LowLevelEnsemble``
     of K TD3 members reaching them, one member per goal chosen by ``Gates``.
 
@@ -180,11 +144,6 @@ class HRL2E(CheckedSaveLoadMixin, OffPolicyAlgorithm):
         device: Union[th.device, str] = "auto",
         _init_setup_model: bool = True,
     ):
-        if isinstance(env, str) and env in self.policy_aliases:
-            raise ValueError(
-                f"{type(self).__name__} takes the environment first: {type(self).__name__}(env, policy={env!r}); "
-                f"got the policy name {env!r} where the env belongs"
-            )
         self._check_arguments(
             n_low_level_policies=n_low_level_policies,
             c=c,
@@ -205,28 +164,21 @@ class HRL2E(CheckedSaveLoadMixin, OffPolicyAlgorithm):
                 gate_epsilon=gate_epsilon,
             ),
         )
-        if isinstance(env, str):
-            env = make_goal_conditioned_env(env)
         super().__init__(
             policy,
             env,
             learning_rate,
-            buffer_size=buffer_size,
-            learning_starts=learning_starts,
-            batch_size=batch_size,
-            tau=tau,
-            gamma=gamma,
-            train_freq=1,
-            gradient_steps=1,
-            policy_kwargs=policy_kwargs,
-            stats_window_size=stats_window_size,
-            tensorboard_log=tensorboard_log,
-            verbose=verbose,
-            device=device,
-            seed=seed,
-            support_multi_env=False,
-            sde_support=False,
-            supported_action_spaces=(gym.spaces.Box,),
+            buffer_size,
+            learning_starts,
+            batch_size,
+            tau,
+            gamma,
+            policy_kwargs,
+            stats_window_size,
+            tensorboard_log,
+            verbose,
+            seed,
+            device,
         )
         self.n_low_level_policies = n_low_level_policies
         self.c = c
@@ -249,8 +201,6 @@ class HRL2E(CheckedSaveLoadMixin, OffPolicyAlgorithm):
         self.ensemble_target = ensemble_target
         self.shared_minibatch = shared_minibatch
         self.low_level_done_threshold = low_level_done_threshold
-        if env is not None:
-            self.state_dim, self.goal_indices, self.goal_bound = _goal_spec(self.env)
         if _init_setup_model:
             self._setup_model()
 
@@ -268,16 +218,14 @@ class HRL2E(CheckedSaveLoadMixin, OffPolicyAlgorithm):
         noises: dict[str, float],
     ) -> None:
         """Reject bad hyperparameters before anything is built, naming what is accepted."""
-        for name, value in dict(
+        check_positive_integers(
             n_low_level_policies=n_low_level_policies,
             c=c,
             batch_size=batch_size,
             gate_batch_size=gate_batch_size,
             buffer_size=buffer_size,
             policy_delay=policy_delay,
-        ).items():
-            if not isinstance(value, (int, np.integer)) or value < 1:
-                raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
+        )
         if batch_size > buffer_size:
             raise ValueError(f"batch_size ({batch_size}) must not exceed buffer_size ({buffer_size})")
         if not 0 <= correction_policy_index < n_low_level_policies:
@@ -289,23 +237,12 @@ class HRL2E(CheckedSaveLoadMixin, OffPolicyAlgorithm):
             raise ValueError(f"ensemble_target must be one of {ENSEMBLE_TARGETS}, got {ensemble_target!r}")
         if n_correction_candidates < 2:
             raise ValueError(f"n_correction_candidates must be >= 2, got {n_correction_candidates}")
-        for name, value in noises.items():
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
-                raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
-
-    @staticmethod
-    def _wrap_env(env: GymEnv, verbose: int = 0, monitor_wrapper: bool = True) -> VecEnv:
-        """Wrap a gymnasium env in ``GoalConditionedAntWrapper`` (unless it is already), then as SB3 does."""
-        if isinstance(env, str):
-            env = make_goal_conditioned_env(env)
-        elif isinstance(env, gym.Env) and not _is_goal_conditioned(env):
-            env = GoalConditionedAntWrapper(env)
-        return OffPolicyAlgorithm._wrap_env(env, verbose, monitor_wrapper)
+        check_non_negative_numbers(**noises)
 
     def _setup_model(self) -> None:
         self._setup_lr_schedule()
-        self.actor_lr_schedule = _as_schedule(self.actor_learning_rate)
-        self.gate_lr_schedule = _as_schedule(self.gate_learning_rate)
+        self.actor_lr_schedule = as_schedule(self.actor_learning_rate)
+        self.gate_lr_schedule = as_schedule(self.gate_learning_rate)
         self.set_random_seed(self.seed)
         self.policy = self.policy_class(
             self.observation_space,

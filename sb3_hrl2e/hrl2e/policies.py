@@ -14,7 +14,6 @@ Actors work in normalised units (``[-1, 1]``); goals are fed to the low level in
 
 from __future__ import annotations
 
-import copy
 from typing import Any, NamedTuple, Optional, Sequence, Union
 
 import numpy as np
@@ -24,7 +23,7 @@ from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import Schedule
 
 from sb3_hrl2e.common.goals import goal_transition
-from sb3_hrl2e.common.vectorized import VectorizedMLP
+from sb3_hrl2e.common.vectorized import VectorizedMLP, frozen_copy
 
 GATE_INPUTS = ("state", "position")
 
@@ -40,12 +39,6 @@ class HierarchyState(NamedTuple):
     position: np.ndarray
     member: np.ndarray
     steps_left: np.ndarray
-
-
-def _frozen_copy(module: th.nn.Module) -> th.nn.Module:
-    target = copy.deepcopy(module)
-    target.requires_grad_(False)
-    return target.train(False)
 
 
 class HRL2EPolicy(BasePolicy):
@@ -121,10 +114,10 @@ class HRL2EPolicy(BasePolicy):
         self.high_level_critic = VectorizedMLP(obs_dim + goal_dim, 1, 2, self.net_arch)
         self.low_level_actor = VectorizedMLP(self.state_dim + goal_dim, act_dim, k, self.net_arch, squash_output=True)
         self.low_level_critic = VectorizedMLP(self.state_dim + goal_dim + act_dim, 1, 2 * k, self.net_arch)
-        self.high_level_actor_target = _frozen_copy(self.high_level_actor)
-        self.high_level_critic_target = _frozen_copy(self.high_level_critic)
-        self.low_level_actor_target = _frozen_copy(self.low_level_actor)
-        self.low_level_critic_target = _frozen_copy(self.low_level_critic)
+        self.high_level_actor_target = frozen_copy(self.high_level_actor)
+        self.high_level_critic_target = frozen_copy(self.high_level_critic)
+        self.low_level_actor_target = frozen_copy(self.low_level_actor)
+        self.low_level_critic_target = frozen_copy(self.low_level_critic)
 
         make = self.optimizer_class
         kw = self.optimizer_kwargs

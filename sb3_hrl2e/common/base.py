@@ -1,0 +1,135 @@
+"""What HRL2E, HIRO and HAC share as SB3 algorithms: the goal-conditioned env, argument checks,
+learning-rate schedules, atomic saving and checked loading."""
+
+from __future__ import annotations
+
+import math
+from typing import Any, ClassVar, Optional, Union
+
+import gymnasium as gym
+import numpy as np
+import torch as th
+from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
+from stable_baselines3.common.policies import BasePolicy
+from stable_baselines3.common.type_aliases import GymEnv, Schedule
+from stable_baselines3.common.vec_env import VecEnv
+
+from sb3_hrl2e.common.io import CheckedSaveLoadMixin
+from sb3_hrl2e.common.wrappers import GoalConditionedAntWrapper, make_goal_conditioned_env
+
+
+def as_schedule(value: Union[float, Schedule]) -> Schedule:
+    """A learning rate as a schedule of the remaining progress (1 -> 0)."""
+    return value if callable(value) else lambda _: float(value)
+
+
+def check_positive_integers(**values: Any) -> None:
+    """Raise ``ValueError`` naming the first argument that is not an integer >= 1."""
+    for name, value in values.items():
+        if not isinstance(value, (int, np.integer)) or value < 1:
+            raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
+
+
+def check_non_negative_numbers(**values: Any) -> None:
+    """Raise ``ValueError`` naming the first argument that is not a finite number >= 0."""
+    for name, value in values.items():
+        if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+            raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
+
+
+def goal_spec(env: VecEnv) -> tuple[int, list[int], list[float]]:
+    """``(state_dim, goal_indices, goal_bound)`` of a one-env VecEnv over a goal-conditioned task:
+    from ``GoalConditionedAntWrapper`` if the env has one, else from the unwrapped env's
+    ``goal_indices`` and ``subgoal_bound`` (the HIRO tasks, as the zoo builds them)."""
+    try:
+        goal_space = env.get_attr("goal_space")[0]
+        return int(env.get_attr("state_dim")[0]), list(env.get_attr("goal_indices")[0]), list(goal_space.high)
+    except AttributeError:
+        pass
+    try:
+        indices = list(env.get_attr("goal_indices")[0])
+        bound = float(env.get_attr("subgoal_bound")[0])
+    except AttributeError:
+        raise ValueError(
+            "the environment does not expose the torso position: wrap it in "
+            "sb3_hrl2e.common.wrappers.GoalConditionedAntWrapper (in zoo configs: `env_wrapper: "
+            "sb3_hrl2e.common.wrappers.GoalConditionedAntWrapper`), or pass an env id / gymnasium env"
+        ) from None
+    return int(env.observation_space.shape[0]), indices, [bound] * len(indices)
+
+
+def is_goal_conditioned(env: gym.Env) -> bool:
+    """Whether ``GoalConditionedAntWrapper`` is somewhere in ``env``'s wrapper chain."""
+    while isinstance(env, gym.Wrapper):
+        if isinstance(env, GoalConditionedAntWrapper):
+            return True
+        env = env.env
+    return False
+
+
+class HierarchicalAlgorithm(CheckedSaveLoadMixin, OffPolicyAlgorithm):
+    """An off-policy two-level agent on one goal-conditioned environment, trained every step.
+
+    Takes the env first (``Algo("AntMaze")``), as a short name, gymnasium id, gymnasium env
+    (wrapped in ``GoalConditionedAntWrapper`` unless it already is) or a one-env VecEnv; reads the
+    goal spec (``state_dim``, ``goal_indices``, ``goal_bound``) from it.
+    """
+
+    policy_aliases: ClassVar[dict[str, type[BasePolicy]]]
+
+    def __init__(
+        self,
+        policy: Union[str, type[BasePolicy]],
+        env: Union[GymEnv, str, None],
+        learning_rate: Union[float, Schedule],
+        buffer_size: int,
+        learning_starts: int,
+        batch_size: int,
+        tau: float,
+        gamma: float,
+        policy_kwargs: Optional[dict[str, Any]],
+        stats_window_size: int,
+        tensorboard_log: Optional[str],
+        verbose: int,
+        seed: Optional[int],
+        device: Union[th.device, str],
+    ):
+        name = type(self).__name__
+        if isinstance(env, str) and env in self.policy_aliases:
+            raise ValueError(
+                f"{name} takes the environment first: {name}(env, policy={env!r}); got the policy name {env!r} where the env belongs"
+            )
+        if isinstance(env, str):
+            env = make_goal_conditioned_env(env)
+        super().__init__(
+            policy,
+            env,
+            learning_rate,
+            buffer_size=buffer_size,
+            learning_starts=learning_starts,
+            batch_size=batch_size,
+            tau=tau,
+            gamma=gamma,
+            train_freq=1,
+            gradient_steps=1,
+            policy_kwargs=policy_kwargs,
+            stats_window_size=stats_window_size,
+            tensorboard_log=tensorboard_log,
+            verbose=verbose,
+            device=device,
+            seed=seed,
+            support_multi_env=False,
+            sde_support=False,
+            supported_action_spaces=(gym.spaces.Box,),
+        )
+        if env is not None:
+            self.state_dim, self.goal_indices, self.goal_bound = goal_spec(self.env)
+
+    @staticmethod
+    def _wrap_env(env: GymEnv, verbose: int = 0, monitor_wrapper: bool = True) -> VecEnv:
+        """Wrap a gymnasium env in ``GoalConditionedAntWrapper`` (unless it is already), then as SB3 does."""
+        if isinstance(env, str):
+            env = make_goal_conditioned_env(env)
+        elif isinstance(env, gym.Env) and not is_goal_conditioned(env):
+            env = GoalConditionedAntWrapper(env)
+        return OffPolicyAlgorithm._wrap_env(env, verbose, monitor_wrapper)
