@@ -13,7 +13,7 @@ from sb3_hrl2e.hac.transitions import (
     low_level_action_transitions,
     sample_hindsight_indices,
 )
-from tests.toy_env import PointEnv
+from tests.toy_env import PointEnv, deterministic_actions
 
 GAMMA, H, THRESHOLD, END_THRESHOLD = 0.99, 3, 0.5, 0.5
 IDX = (0, 1)
@@ -120,26 +120,12 @@ def test_stored_transitions_follow_the_sparse_rules():
     assert model.subgoal_range == [[-2.0, -2.0], [5.0, 2.0]] and model.end_goal == [3.0, 0.0]
 
 
-def rollout_actions(model, n_steps=150):
-    env = PointEnv()
-    obs, _ = env.reset(seed=5)
-    state, start, actions = None, np.ones(1, dtype=bool), []
-    for _ in range(n_steps):
-        action, state = model.predict(obs[None], state=state, episode_start=start, deterministic=True)
-        actions.append(action[0])
-        obs, _, terminated, truncated, _ = env.step(action[0])
-        start = np.array([terminated or truncated])
-        if start[0]:
-            obs, _ = env.reset()
-    return np.array(actions)
-
-
 def test_save_load_same_actions_learn_after_load_and_buffers(tmp_path):
     model = HAC(PointEnv(), **SMALL)
     model.learn(300)
     model.save(tmp_path / "hac")
     loaded = HAC.load(tmp_path / "hac.zip", env=PointEnv())
-    np.testing.assert_array_equal(rollout_actions(model), rollout_actions(loaded))
+    np.testing.assert_array_equal(deterministic_actions(model), deterministic_actions(loaded))
     for (name, a), (_, b) in zip(model.policy.state_dict().items(), loaded.policy.state_dict().items()):
         th.testing.assert_close(a, b, msg=name)
     for name in loaded._get_torch_save_params()[0][1:]:

@@ -11,8 +11,8 @@ import torch as th
 
 from sb3_hrl2e import HAC, HIRO, HRL2E
 from sb3_hrl2e.common.numerics import NonFiniteError
-from tests.test_save_load import SMALL, rollout_actions
-from tests.toy_env import PointEnv
+from tests.test_save_load import SMALL
+from tests.toy_env import PointEnv, deterministic_actions
 
 
 def test_killed_save_leaves_previous_file_loadable(tmp_path):
@@ -20,7 +20,7 @@ def test_killed_save_leaves_previous_file_loadable(tmp_path):
     model = HRL2E(PointEnv(), **SMALL)
     model.learn(100)
     model.save(path)
-    expected = rollout_actions(model, 50)
+    expected = deterministic_actions(model, 50)
     before = path.read_bytes()
     # A second process starts saving over the same file and is SIGKILLed in the middle of it.
     script = textwrap.dedent(
@@ -43,7 +43,7 @@ def test_killed_save_leaves_previous_file_loadable(tmp_path):
     proc.kill()
     proc.wait()
     assert path.read_bytes() == before
-    np.testing.assert_array_equal(rollout_actions(HRL2E.load(path, env=PointEnv()), 50), expected)
+    np.testing.assert_array_equal(deterministic_actions(HRL2E.load(path, env=PointEnv()), 50), expected)
 
 
 def _repo_root():

@@ -5,25 +5,10 @@ import pytest
 import torch as th
 
 from sb3_hrl2e import HIRO, HRL2E
-from tests.toy_env import PointEnv
+from tests.toy_env import PointEnv, deterministic_actions
 
 SMALL = dict(policy_kwargs=dict(net_arch=[16, 16]), learning_starts=50, gate_learning_starts=80, batch_size=16,
              gate_batch_size=16, c=4, seed=0)
-
-
-def rollout_actions(model, n_steps=200):
-    """Deterministic actions over ``n_steps`` of a fixed-seed episode sequence."""
-    env = PointEnv()
-    obs, _ = env.reset(seed=5)
-    state, start, actions = None, np.ones(1, dtype=bool), []
-    for _ in range(n_steps):
-        action, state = model.predict(obs[None], state=state, episode_start=start, deterministic=True)
-        actions.append(action[0])
-        obs, _, terminated, truncated, _ = env.step(action[0])
-        start = np.array([terminated or truncated])
-        if start[0]:
-            obs, _ = env.reset()
-    return np.array(actions)
 
 
 @pytest.mark.parametrize("algo", [HRL2E, HIRO])
@@ -32,7 +17,7 @@ def test_save_load_same_actions_and_every_network(algo, tmp_path):
     model.learn(300)
     model.save(tmp_path / "agent")
     loaded = algo.load(tmp_path / "agent.zip", env=PointEnv())
-    np.testing.assert_array_equal(rollout_actions(model), rollout_actions(loaded))
+    np.testing.assert_array_equal(deterministic_actions(model), deterministic_actions(loaded))
     for (name, a), (_, b) in zip(model.policy.state_dict().items(), loaded.policy.state_dict().items()):
         th.testing.assert_close(a, b, msg=name)
     for name in loaded._get_torch_save_params()[0][1:]:

@@ -39,3 +39,19 @@ class PointEnv(gym.Env):
         success = distance <= 0.5
         truncated = self.t >= self.max_episode_steps and not success
         return self._obs(), -distance, success, truncated, {"is_success": success}
+
+
+def deterministic_actions(model, n_steps=200, seed=5):
+    """The model's deterministic actions over ``n_steps`` of PointEnv episodes from a fixed seed,
+    carrying the hierarchy state and resetting it at episode starts."""
+    env = PointEnv()
+    obs, _ = env.reset(seed=seed)
+    state, start, actions = None, np.ones(1, dtype=bool), []
+    for _ in range(n_steps):
+        action, state = model.predict(obs[None], state=state, episode_start=start, deterministic=True)
+        actions.append(action[0])
+        obs, _, terminated, truncated, _ = env.step(action[0])
+        start = np.array([terminated or truncated])
+        if start[0]:
+            obs, _ = env.reset()
+    return np.array(actions)
