@@ -39,6 +39,11 @@ PointMaze_UMaze-v3:
   learning_starts: 1000
   goal_threshold: 0.3
   policy_kwargs: "dict(net_arch=[64, 64])"
+  # the point's actions are +-1 and subgoals +-1.25: the ant's relative noise (std 1 of +-30) is too small
+  low_level_exploration_noise: 0.2
+  low_level_target_policy_noise: 0.2
+  low_level_target_noise_clip: 0.5
+  high_level_exploration_noise: 0.2
 
 default:
   <<: *robotics_maze
