@@ -52,6 +52,8 @@ class HRL2E(HierarchicalAlgorithm):
     - Low-level ``done`` is the environment's termination; ``low_level_done_threshold=1.5`` adds
       the authors' "goal reached when ||g'|| <= 1.5".
     - TD3's delayed policy update (``policy_delay=2``) on both levels; the authors' code used 1.
+    - Exploration noise is Gaussian and the noisy goal/action is clamped to its range (HIRO/HRL2E
+      code); Algorithm 1's ``clip(N(0, sigma), -d, d)`` on the goal noise is not applied.
 
     Noise is expressed relative to each space's half-range (actions and goals are normalised to
     [-1, 1]); the defaults are REFERENCE.md's absolute values divided by the bound:
