@@ -1,0 +1,243 @@
+"""Training throughput (env steps/s) of HRL2E (K=3), HIRO and SB3's TD3 on AntMaze, side by side.
+
+Run: ``python benchmarks/throughput.py [--steps 2000] [--warmup 200] [--threads 1 2]``.
+
+Every algorithm trains on the same task (``hrl2e/AntMaze-v0`` through ``GoalConditionedAntWrapper``;
+TD3 sees the same flat observation as HRL2E's high level) with 300-300 networks, batch 100 and one
+update per environment step. Learning (HRL2E's Gates included) starts after ``--learning-starts``
+random steps; the default 1000 = batch x c puts one batch in the high-level buffer, so the high
+level trains from the start. The clock starts ``--warmup`` steps later and runs for ``--steps``
+steps, each an env step plus a full ``train()`` call. All algorithms are measured in the same
+process, for each torch thread count, so the ratios compare like with like.
+
+The script also counts the floating-point operations one training step performs (``flops_per_step``,
+analytic, from the layer sizes), measures the machine's batched-matmul FLOP/s on the shapes the
+ensemble uses, and prints the fraction of it each algorithm reaches.
+
+Goals (issue 3): HRL2E >= 0.35x TD3's steps/s at 1 thread and >= 0.45x at 2; HIRO >= 0.7x.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+from dataclasses import dataclass
+from collections.abc import Sequence
+
+import numpy as np
+import torch as th
+from stable_baselines3 import TD3
+from stable_baselines3.common.callbacks import BaseCallback
+
+import envs
+from sb3_hrl2e import HIRO, HRL2E
+from sb3_hrl2e.common.wrappers import make_goal_conditioned_env
+
+ENV = "AntMaze"
+NET_ARCH = [300, 300]
+BATCH = 100
+# (algorithm, threads) -> minimum ratio of its steps/s to TD3's
+SHARED = "HRL2E-shared"  # optional variant: shared_minibatch=True, ensemble_target="own_action"
+GOALS = {("HRL2E", 1): 0.35, ("HRL2E", 2): 0.45, ("HIRO", 1): 0.7, ("HIRO", 2): 0.7}
+
+
+# ----- FLOPs per step, counted from the layer sizes -----
+
+
+def mlp_flops(in_dim: int, out_dim: int, hidden: Sequence[int]) -> int:
+    """Forward FLOPs of one sample through an MLP: ``2 * in * out`` per linear layer (multiply + add);
+    biases, activations and ``tanh`` are ignored (they are O(width), not O(width^2))."""
+    sizes = [in_dim, *hidden, out_dim]
+    return sum(2 * a * b for a, b in zip(sizes[:-1], sizes[1:]))
+
+
+@dataclass
+class Dims:
+    """Sizes that set the cost of an update: low-level state S, goal G, action A, high-level
+    observation O, hidden layers, batch B, gate batch B', ensemble size K, interval c, TD3's
+    policy delay d, correction candidates."""
+
+    S: int
+    G: int
+    A: int
+    O: int
+    hidden: Sequence[int]
+    B: int = 100
+    gate_B: int = 100
+    K: int = 3
+    c: int = 10
+    d: int = 2
+    n_candidates: int = 10
+
+
+def flops_per_step_hrl2e(x: Dims, gates: bool = True, shared_target: bool = False) -> dict[str, float]:
+    """Matmul FLOPs of one HRL2E training step (one env step + one ``train()`` call), by part.
+
+    A backward pass costs about twice its forward (gradients w.r.t. inputs and weights), so a
+    forward + backward is ``3x`` forward. Adam, Polyak and sampling are elementwise (O(params)) and
+    left out. With ``ensemble_target="member_action"`` and independent mini-batches (the defaults):
+
+    - low-level target (Eq. 12): each member's target actor on its own batch, ``K * B`` actor
+      samples; the 2K target critics on every member's batch, ``2K * K * B`` critic samples
+      (the K x K target evaluations); with ``shared_target`` (``shared_minibatch=True`` and
+      ``ensemble_target="own_action"``: one batch, each critic at its own actor's action) 2K target
+      critics on B samples each;
+    - low-level critics: 2K critics forward + backward on B samples each;
+    - low-level actors, every ``d`` steps: K actors forward + backward on B, plus each member's Q1
+      forward + backward on B (the gradient flows through the critic to the action);
+    - Gates (Eq. 15), every step: K gates forward + backward on ``B'`` samples each;
+    - high level, every ``c`` steps: the off-policy correction's forward of actor u over
+      ``B * n_candidates * c`` inputs (Eq. 11), the high target actor on B and 2 target critics on
+      B, 2 critics forward + backward on B, and every ``d`` high-level updates the actor and Q1
+      forward + backward on B;
+    - acting: every member's actor on one observation each step (``step_hierarchy`` evaluates all
+      K and picks one); every c steps the high actor and the K gates on one observation.
+    """
+    H, K, B = x.hidden, x.K, x.B
+    actor = mlp_flops(x.S + x.G, x.A, H)
+    critic = mlp_flops(x.S + x.G + x.A, 1, H)
+    gate = mlp_flops(x.S + x.G, 1, H)
+    high_actor = mlp_flops(x.O, x.G, H)
+    high_critic = mlp_flops(x.O + x.G, 1, H)
+    parts = {
+        "low target (Eq. 12)": K * B * actor + 2 * K * (1 if shared_target else K) * B * critic,
+        "low critics": 3 * 2 * K * B * critic,
+        "low actors (/d)": 3 * K * B * (actor + critic) / x.d,
+        "gates": 3 * K * x.gate_B * gate if gates else 0.0,
+        "high correction (/c)": x.B * x.n_candidates * x.c * actor / x.c,
+        "high TD3 (/c)": (B * high_actor + 2 * B * high_critic + 3 * 2 * B * high_critic
+                          + 3 * B * (high_actor + high_critic) / x.d) / x.c,
+        "acting": K * actor + (high_actor + (K * gate if gates else 0)) / x.c,
+    }
+    return parts
+
+
+def flops_per_step_td3(obs_dim: int, act_dim: int, hidden: Sequence[int], B: int = 100, d: int = 2) -> dict[str, float]:
+    """Matmul FLOPs of one SB3 TD3 step, counted like ``flops_per_step_hrl2e``: target actor on B
+    and 2 target critics on B; 2 critics forward + backward on B; every ``d`` steps the actor and
+    Q1 forward + backward on B; acting: the actor on one observation."""
+    actor = mlp_flops(obs_dim, act_dim, hidden)
+    critic = mlp_flops(obs_dim + act_dim, 1, hidden)
+    return {
+        "target": B * actor + 2 * B * critic,
+        "critics": 3 * 2 * B * critic,
+        "actor (/d)": 3 * B * (actor + critic) / d,
+        "acting": actor,
+    }
+
+
+def matmul_flops_per_second(k: int = 3, batch: int = BATCH, width: int = 300, repeats: int = 300) -> tuple[float, float]:
+    """Measured FLOP/s of ``th.bmm`` (k, batch, width) x (k, width, width) (the ensemble's hidden
+    layer) and of the single ``(batch, width) x (width, width)`` matmul (a TD3 hidden layer), at the
+    current thread count; best of 5 timings of ``repeats`` products each."""
+    results = []
+    for shape_a, shape_b in (((k, batch, width), (k, width, width)), ((batch, width), (width, width))):
+        a, b = th.randn(*shape_a), th.randn(*shape_b)
+        op = th.bmm if a.dim() == 3 else th.mm
+        flops = 2 * np.prod(shape_a) * width
+        for _ in range(20):
+            op(a, b)
+        best = float("inf")
+        for _ in range(5):
+            start = time.perf_counter()
+            for _ in range(repeats):
+                op(a, b)
+            best = min(best, time.perf_counter() - start)
+        results.append(flops * repeats / best)
+    return results[0], results[1]
+
+
+# ----- throughput -----
+
+
+class StepTimer(BaseCallback):
+    """Records the wall clock when ``num_timesteps`` reaches ``start`` and at the last step."""
+
+    def __init__(self, start: int):
+        super().__init__()
+        self.start, self.t_start, self.t_end, self.n_start = start, None, None, None
+
+    def _on_step(self) -> bool:
+        if self.num_timesteps == self.start:
+            self.t_start, self.n_start = time.perf_counter(), self.num_timesteps
+        self.t_end = time.perf_counter()
+        return True
+
+
+def build(name: str, learning_starts: int, seed: int = 0):
+    env = make_goal_conditioned_env(ENV)
+    common = dict(policy_kwargs=dict(net_arch=NET_ARCH), batch_size=BATCH, learning_starts=learning_starts,
+                  buffer_size=200_000, seed=seed, verbose=0)
+    if name == "TD3":
+        return TD3("MlpPolicy", env, train_freq=1, gradient_steps=1, device="cpu", **common)
+    if name == "HIRO":
+        return HIRO(env, device="cpu", **common)
+    variant = dict(shared_minibatch=True, ensemble_target="own_action") if name == SHARED else {}
+    return HRL2E(env, gate_learning_starts=learning_starts, device="cpu", **variant, **common)
+
+
+def steps_per_second(name: str, steps: int, warmup: int, learning_starts: int) -> float:
+    """Env steps/s of training ``name`` over ``steps`` steps, after ``learning_starts + warmup``."""
+    model = build(name, learning_starts)
+    start = learning_starts + warmup
+    timer = StepTimer(start)
+    model.learn(start + steps, callback=timer)
+    return (model.num_timesteps - timer.n_start) / (timer.t_end - timer.t_start)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--steps", type=int, default=2000, help="measured training steps per algorithm")
+    parser.add_argument("--warmup", type=int, default=200, help="training steps before the clock starts")
+    parser.add_argument("--learning-starts", type=int, default=1000,
+                        help="random steps before learning (>= batch * c, so the high level trains from the start)")
+    parser.add_argument("--threads", type=int, nargs="+", default=[1, 2], help="torch thread counts")
+    parser.add_argument("--shared", action="store_true",
+                        help=f"also measure {SHARED}: HRL2E with shared_minibatch=True, ensemble_target='own_action' (no goal)")
+    args = parser.parse_args()
+    names = ["TD3", "HIRO", "HRL2E"] + ([SHARED] if args.shared else [])
+
+    probe = HRL2E(make_goal_conditioned_env(ENV), learning_starts=1, policy_kwargs=dict(net_arch=NET_ARCH), buffer_size=1000)
+    dims = Dims(S=probe.state_dim, G=len(probe.goal_indices), A=probe.action_space.shape[0],
+                O=probe.observation_space.shape[0], hidden=NET_ARCH, B=BATCH, gate_B=probe.gate_batch_size,
+                K=3, c=probe.c, d=probe.policy_delay, n_candidates=probe.n_correction_candidates)
+    del probe
+    flops = {
+        "TD3": flops_per_step_td3(dims.O, dims.A, NET_ARCH, BATCH, 2),
+        "HIRO": flops_per_step_hrl2e(Dims(**{**dims.__dict__, "K": 1}), gates=False),
+        "HRL2E": flops_per_step_hrl2e(dims),
+        SHARED: flops_per_step_hrl2e(dims, shared_target=True),
+    }
+    totals = {name: sum(parts.values()) for name, parts in flops.items()}
+    print(f"torch {th.__version__}, {th.get_num_threads()} default threads; task {ENV} "
+          f"(S={dims.S}, G={dims.G}, A={dims.A}, O={dims.O}), nets {NET_ARCH}, batch {BATCH}")
+    print(f"measured {args.steps} steps after {args.learning_starts} random + {args.warmup} warm-up steps\n")
+    print("Matmul FLOPs per env step (analytic, see flops_per_step_hrl2e):")
+    for name in names:
+        parts = flops[name]
+        detail = ", ".join(f"{part} {value / 1e6:.1f}" for part, value in parts.items())
+        print(f"  {name:<12} {totals[name] / 1e6:8.1f} MFLOP  ({detail})")
+    print()
+
+    print(f"{'threads':>7} {'algo':<12} {'steps/s':>8} {'ms/step':>8} {'vs TD3':>7} {'goal':>7} {'':>4} "
+          f"{'GFLOP/s':>8} {'of bmm':>7}", flush=True)
+    for threads in args.threads:
+        th.set_num_threads(threads)
+        bmm, mm = matmul_flops_per_second()
+        rates: dict[str, float] = {}
+        for name in names:
+            rate = rates[name] = steps_per_second(name, args.steps, args.warmup, args.learning_starts)
+            ratio = rate / rates["TD3"]
+            goal = GOALS.get((name, threads))
+            verdict = "" if goal is None else ("pass" if ratio >= goal else "FAIL")
+            goal_text = "" if goal is None else f">={goal:.2f}x"
+            achieved = totals[name] * rate
+            print(f"{threads:>7} {name:<12} {rate:>8.1f} {1e3 / rate:>8.1f} {ratio:>6.2f}x {goal_text:>7} {verdict:>4} "
+                  f"{achieved / 1e9:>8.1f} {achieved / bmm:>6.0%}", flush=True)
+        print(f"{'':>7} machine: bmm (3,100,300)x(3,300,300) {bmm / 1e9:.1f} GFLOP/s, "
+              f"mm (100,300)x(300,300) {mm / 1e9:.1f} GFLOP/s; 1-min load average {os.getloadavg()[0]:.1f} "
+              f"on {os.cpu_count()} CPUs", flush=True)
+
+if __name__ == "__main__":
+    main()
