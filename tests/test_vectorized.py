@@ -62,3 +62,15 @@ def test_bad_input_shape_is_rejected():
         layer(th.randn(2, 5, 4))
     with pytest.raises(ValueError, match="n_members must be >= 1"):
         VectorizedLinear(4, 2, 0)
+
+
+def test_frozen_parameters_still_pass_gradients_to_the_input():
+    from sb3_hrl2e.common.vectorized import without_parameter_grads
+
+    mlp = VectorizedMLP(4, 1, 2, net_arch=(8,))
+    x = th.randn(2, 5, 4, requires_grad=True)
+    with without_parameter_grads(mlp) as frozen:
+        frozen(x).sum().backward()
+    assert x.grad is not None and x.grad.abs().sum() > 0
+    assert all(p.grad is None for p in mlp.parameters())
+    assert all(p.requires_grad for p in mlp.parameters())  # restored afterwards

@@ -12,7 +12,8 @@ from __future__ import annotations
 
 import copy
 import math
-from typing import Optional
+from contextlib import contextmanager
+from typing import Iterator, Optional
 
 import torch as th
 from torch import nn
@@ -110,3 +111,17 @@ def frozen_copy(module: nn.Module) -> nn.Module:
     target = copy.deepcopy(module)
     target.requires_grad_(False)
     return target.train(False)
+
+
+@contextmanager
+def without_parameter_grads(module: nn.Module) -> Iterator[nn.Module]:
+    """Evaluate ``module`` with its parameters frozen (gradients still flow to its inputs): an actor
+    loss backpropagates through the critic to the action without computing the critic's weight
+    gradients, which its optimizer would discard anyway."""
+    flags = [p.requires_grad for p in module.parameters()]
+    module.requires_grad_(False)
+    try:
+        yield module
+    finally:
+        for p, flag in zip(module.parameters(), flags):
+            p.requires_grad_(flag)

@@ -18,6 +18,7 @@ from sb3_hrl2e.common.correction import off_policy_correction
 from sb3_hrl2e.common.goals import gate_score, goal_transition, intrinsic_reward
 from sb3_hrl2e.common.base import HierarchicalAlgorithm, as_schedule, check_non_negative_numbers, check_positive_integers
 from sb3_hrl2e.common.numerics import NonFiniteError, check_finite
+from sb3_hrl2e.common.vectorized import without_parameter_grads
 from sb3_hrl2e.hrl2e.policies import HierarchyState, HRL2EPolicy
 
 SelfHRL2E = TypeVar("SelfHRL2E", bound="HRL2E")
@@ -480,7 +481,8 @@ class HRL2E(HierarchicalAlgorithm):
         if self._n_updates % self.policy_delay == 0:
             per_member_obs = obs.expand(k, -1, -1) if obs.dim() == 2 else obs
             pi = policy.low_level_actor(per_member_obs)  # (K, B, A)
-            q1 = policy.low_level_critic(th.cat([per_member_obs, pi], dim=-1), members=slice(0, k))  # (K, B, 1)
+            with without_parameter_grads(policy.low_level_critic) as critic:
+                q1 = critic(th.cat([per_member_obs, pi], dim=-1), members=slice(0, k))  # (K, B, 1)
             actor_loss = -q1.mean(dim=(1, 2)).sum()  # Eq. 3 for every member, summed over members
             check_finite(actor_loss, "low-level actor loss", self.num_timesteps)
             policy.low_level_actor.optimizer.zero_grad()
@@ -541,7 +543,8 @@ class HRL2E(HierarchicalAlgorithm):
         }
         if self._n_high_level_updates % self.policy_delay == 0:
             pi = policy.high_level_actor(data.observations)[0]
-            actor_loss = -policy.high_level_critic(th.cat([data.observations, pi], dim=-1), members=slice(0, 1)).mean()  # Eq. 3
+            with without_parameter_grads(policy.high_level_critic) as critic:
+                actor_loss = -critic(th.cat([data.observations, pi], dim=-1), members=slice(0, 1)).mean()  # Eq. 3
             check_finite(actor_loss, "high-level actor loss", self.num_timesteps)
             policy.high_level_actor.optimizer.zero_grad()
             actor_loss.backward()
