@@ -12,9 +12,11 @@ import torch as th
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import GymEnv, Schedule
+from stable_baselines3.common.utils import polyak_update
 from stable_baselines3.common.vec_env import VecEnv
 
 from sb3_hrl2e.common.io import CheckedSaveLoadMixin
+from sb3_hrl2e.common.numerics import check_finite
 from sb3_hrl2e.common.wrappers import GoalConditionedAntWrapper, make_goal_conditioned_env
 
 
@@ -133,3 +135,17 @@ class HierarchicalAlgorithm(CheckedSaveLoadMixin, OffPolicyAlgorithm):
         elif isinstance(env, gym.Env) and not is_goal_conditioned(env):
             env = GoalConditionedAntWrapper(env)
         return OffPolicyAlgorithm._wrap_env(env, verbose, monitor_wrapper)
+
+    def _gradient_step(self, network: th.nn.Module, loss: th.Tensor, name: str) -> float:
+        """One optimizer step of ``network`` (its ``.optimizer``) on ``loss``, after checking that the
+        loss is finite (``NonFiniteError`` names ``name`` and the step); returns the loss value."""
+        check_finite(loss, name, self.num_timesteps)
+        network.optimizer.zero_grad()
+        loss.backward()
+        network.optimizer.step()
+        return loss.item()
+
+    def _soft_update(self, *pairs: tuple[th.nn.Module, th.nn.Module]) -> None:
+        """Eq. 4: ``target <- tau * online + (1 - tau) * target`` for each ``(online, target)`` pair."""
+        for online, target in pairs:
+            polyak_update(online.parameters(), target.parameters(), self.tau)

@@ -11,10 +11,9 @@ import torch as th
 from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import GymEnv, Schedule
-from stable_baselines3.common.utils import polyak_update, update_learning_rate
+from stable_baselines3.common.utils import update_learning_rate
 
 from sb3_hrl2e.common.base import HierarchicalAlgorithm, as_schedule, check_non_negative_numbers, check_positive_integers
-from sb3_hrl2e.common.numerics import check_finite
 from sb3_hrl2e.hac.policies import HACPolicy, HACState
 from sb3_hrl2e.hac.transitions import (
     Transition,
@@ -451,21 +450,15 @@ class HAC(HierarchicalAlgorithm):
             target = (rewards + (1 - dones) * self.gamma * next_q).clamp(-q_bound, 0.0)
         current_q = q(th.cat([data.observations, data.actions], dim=-1))  # (2, B) in [-H, 0]
         critic_loss = ((current_q - target) ** 2).mean(dim=-1).sum()
-        check_finite(critic_loss, f"{name.replace('_', '-')} critic loss", self.num_timesteps)
-        critic.optimizer.zero_grad()
-        critic_loss.backward()
-        critic.optimizer.step()
-        logs = {f"train/{level}/critic_loss": critic_loss.item(), f"train/{level}/q_mean": current_q.mean().item()}
+        logs = {
+            f"train/{level}/critic_loss": self._gradient_step(critic, critic_loss, f"{name.replace('_', '-')} critic loss"),
+            f"train/{level}/q_mean": current_q.mean().item(),
+        }
         if n_updates % self.policy_delay == 0:  # TD3's delayed actor and target updates
             pi = actor(data.observations)[0]
             actor_loss = -q(th.cat([data.observations, pi], dim=-1), members=slice(0, 1)).mean()
-            check_finite(actor_loss, f"{name.replace('_', '-')} actor loss", self.num_timesteps)
-            actor.optimizer.zero_grad()
-            actor_loss.backward()
-            actor.optimizer.step()
-            polyak_update(critic.parameters(), critic_target.parameters(), self.tau)
-            polyak_update(actor.parameters(), actor_target.parameters(), self.tau)
-            logs[f"train/{level}/actor_loss"] = actor_loss.item()
+            logs[f"train/{level}/actor_loss"] = self._gradient_step(actor, actor_loss, f"{name.replace('_', '-')} actor loss")
+            self._soft_update((critic, critic_target), (actor, actor_target))
         return logs
 
     # ----- learning, saving, loading -----

@@ -11,13 +11,13 @@ import torch as th
 from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import GymEnv, Schedule
-from stable_baselines3.common.utils import polyak_update, update_learning_rate
+from stable_baselines3.common.utils import update_learning_rate
 
 from sb3_hrl2e.common.buffers import GateDatabase, HighLevelReplayBuffer
 from sb3_hrl2e.common.correction import off_policy_correction
 from sb3_hrl2e.common.goals import gate_score, goal_transition, intrinsic_reward
 from sb3_hrl2e.common.base import HierarchicalAlgorithm, as_schedule, check_non_negative_numbers, check_positive_integers
-from sb3_hrl2e.common.numerics import NonFiniteError, check_finite
+from sb3_hrl2e.common.numerics import NonFiniteError
 from sb3_hrl2e.common.vectorized import without_parameter_grads
 from sb3_hrl2e.hrl2e.policies import HierarchyState, HRL2EPolicy
 
@@ -473,24 +473,20 @@ class HRL2E(HierarchicalAlgorithm):
         current_q = policy.low_level_q(th.cat([obs, actions], dim=-1))  # (2, K, B)
         # Eq. 2 per member and twin; summed over members so each member gets its own loss's gradient.
         critic_loss = ((current_q - target) ** 2).mean(dim=-1).sum()
-        check_finite(critic_loss, "low-level critic loss", self.num_timesteps)
-        policy.low_level_critic.optimizer.zero_grad()
-        critic_loss.backward()
-        policy.low_level_critic.optimizer.step()
-        logs = {"train/low/critic_loss": critic_loss.item() / k, "train/low/q_spread": spread.item()}
+        logs = {
+            "train/low/critic_loss": self._gradient_step(policy.low_level_critic, critic_loss, "low-level critic loss") / k,
+            "train/low/q_spread": spread.item(),
+        }
         if self._n_updates % self.policy_delay == 0:
             per_member_obs = obs.expand(k, -1, -1) if obs.dim() == 2 else obs
             pi = policy.low_level_actor(per_member_obs)  # (K, B, A)
             with without_parameter_grads(policy.low_level_critic) as critic:
                 q1 = critic(th.cat([per_member_obs, pi], dim=-1), members=slice(0, k))  # (K, B, 1)
             actor_loss = -q1.mean(dim=(1, 2)).sum()  # Eq. 3 for every member, summed over members
-            check_finite(actor_loss, "low-level actor loss", self.num_timesteps)
-            policy.low_level_actor.optimizer.zero_grad()
-            actor_loss.backward()
-            policy.low_level_actor.optimizer.step()
-            polyak_update(policy.low_level_critic.parameters(), policy.low_level_critic_target.parameters(), self.tau)  # Eq. 4
-            polyak_update(policy.low_level_actor.parameters(), policy.low_level_actor_target.parameters(), self.tau)  # Eq. 4
-            logs["train/low/actor_loss"] = actor_loss.item() / k
+            logs["train/low/actor_loss"] = self._gradient_step(policy.low_level_actor, actor_loss, "low-level actor loss") / k
+            self._soft_update(  # Eq. 4
+                (policy.low_level_critic, policy.low_level_critic_target), (policy.low_level_actor, policy.low_level_actor_target)
+            )
         return logs
 
     def _train_gates(self) -> float:
@@ -500,11 +496,7 @@ class HRL2E(HierarchicalAlgorithm):
         predicted = gates(data.inputs)  # (K, N', 1)
         per_gate = ((data.scores - predicted) ** 2).mean(dim=(1, 2))  # Eq. 15
         loss = (per_gate * data.valid).sum()
-        check_finite(loss, "gates loss", self.num_timesteps)
-        gates.optimizer.zero_grad()
-        loss.backward()
-        gates.optimizer.step()
-        return loss.item() / max(1, int(data.valid.sum()))
+        return self._gradient_step(gates, loss, "gates loss") / max(1, int(data.valid.sum()))
 
     def _train_high_level(self, batch_size: int) -> dict[str, float]:
         """Off-policy correction (Eq. 11) of a mini-batch, then one TD3 update (Eq. 1-4) (lines 21-23)."""
@@ -533,25 +525,18 @@ class HRL2E(HierarchicalAlgorithm):
             target = data.rewards.squeeze(-1) + (1 - data.dones.squeeze(-1)) * self.gamma * next_q  # Eq. 1
         current_q = policy.high_level_q(data.observations, goals)  # (2, B)
         critic_loss = ((current_q - target) ** 2).mean(dim=-1).sum()  # Eq. 2 on the corrected goals
-        check_finite(critic_loss, "high-level critic loss", self.num_timesteps)
-        policy.high_level_critic.optimizer.zero_grad()
-        critic_loss.backward()
-        policy.high_level_critic.optimizer.step()
         logs = {
-            "train/high/critic_loss": critic_loss.item(),
+            "train/high/critic_loss": self._gradient_step(policy.high_level_critic, critic_loss, "high-level critic loss"),
             "train/high/correction_changed": corrected.changed.float().mean().item(),
         }
         if self._n_high_level_updates % self.policy_delay == 0:
             pi = policy.high_level_actor(data.observations)[0]
             with without_parameter_grads(policy.high_level_critic) as critic:
                 actor_loss = -critic(th.cat([data.observations, pi], dim=-1), members=slice(0, 1)).mean()  # Eq. 3
-            check_finite(actor_loss, "high-level actor loss", self.num_timesteps)
-            policy.high_level_actor.optimizer.zero_grad()
-            actor_loss.backward()
-            policy.high_level_actor.optimizer.step()
-            polyak_update(policy.high_level_critic.parameters(), policy.high_level_critic_target.parameters(), self.tau)  # Eq. 4
-            polyak_update(policy.high_level_actor.parameters(), policy.high_level_actor_target.parameters(), self.tau)  # Eq. 4
-            logs["train/high/actor_loss"] = actor_loss.item()
+            logs["train/high/actor_loss"] = self._gradient_step(policy.high_level_actor, actor_loss, "high-level actor loss")
+            self._soft_update(  # Eq. 4
+                (policy.high_level_critic, policy.high_level_critic_target), (policy.high_level_actor, policy.high_level_actor_target)
+            )
         return logs
 
     # ----- learning, saving, loading -----
