@@ -188,10 +188,9 @@ def main(argv: Optional[Sequence[str]] = None) -> None:
         if args.command == "evaluate":
             evaluate(*_model_from_args(args), args.n_episodes, args.seed, args.max_episode_steps or None, args.json)
         elif args.command == "plot":
+            import envs
             from sb3_hrl2e import zoo
             from sb3_hrl2e.plots import plot_success
-
-            import envs
 
             for algo in args.algos:
                 zoo.check_algo(algo)

@@ -53,16 +53,12 @@ def main(argv: Optional[Sequence[str]] = None) -> None:
     zoo.register_algorithms()
     import rl_zoo3.enjoy
 
-    old_argv = sys.argv
-    sys.argv = ["sb3_hrl2e.enjoy", *new_argv]
-    try:
+    with zoo.zoo_argv("sb3_hrl2e.enjoy", new_argv):
         if record:
             # record_video is a script: run it as __main__ (it reads the shared rl_zoo3.ALGOS)
             runpy.run_module("rl_zoo3.record_video", run_name="__main__")
         else:
             rl_zoo3.enjoy.enjoy()
-    finally:
-        sys.argv = old_argv
 
 
 if __name__ == "__main__":

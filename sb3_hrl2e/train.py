@@ -69,12 +69,8 @@ def main(argv: Optional[Sequence[str]] = None) -> None:
     zoo.register_algorithms()
     import rl_zoo3.train
 
-    old_argv = sys.argv
-    sys.argv = ["sb3_hrl2e.train", *new_argv]
-    try:
+    with zoo.zoo_argv("sb3_hrl2e.train", new_argv):
         rl_zoo3.train.train()
-    finally:
-        sys.argv = old_argv
 
 
 if __name__ == "__main__":

@@ -10,13 +10,14 @@ or ``pip install -e .`` reads it in place; a regular install ships it through se
 
 from __future__ import annotations
 
+import contextlib
 import difflib
 import inspect
 import os
 import sys
 import sysconfig
 from pathlib import Path
-from typing import Any
+from typing import Any, Iterator, Sequence
 
 import yaml
 
@@ -192,3 +193,14 @@ __all__ = [
     "load_config",
     "register_algorithms",
 ]
+
+
+@contextlib.contextmanager
+def zoo_argv(prog: str, argv: Sequence[str]) -> Iterator[None]:
+    """Run a zoo entry point (which parses ``sys.argv``) on ``[prog, *argv]``, restoring ``sys.argv`` after."""
+    old_argv = sys.argv
+    sys.argv = [prog, *argv]
+    try:
+        yield
+    finally:
+        sys.argv = old_argv

@@ -13,7 +13,7 @@ from sb3_hrl2e.hac.transitions import (
     low_level_action_transitions,
     sample_hindsight_indices,
 )
-from tests.toy_env import PointEnv, deterministic_actions
+from tests.toy_env import PointEnv, assert_same_networks_and_optimizers, deterministic_actions
 
 GAMMA, H, THRESHOLD, END_THRESHOLD = 0.99, 3, 0.5, 0.5
 IDX = (0, 1)
@@ -126,14 +126,7 @@ def test_save_load_same_actions_learn_after_load_and_buffers(tmp_path):
     model.save(tmp_path / "hac")
     loaded = HAC.load(tmp_path / "hac.zip", env=PointEnv())
     np.testing.assert_array_equal(deterministic_actions(model), deterministic_actions(loaded))
-    for (name, a), (_, b) in zip(model.policy.state_dict().items(), loaded.policy.state_dict().items()):
-        th.testing.assert_close(a, b, msg=name)
-    for name in loaded._get_torch_save_params()[0][1:]:
-        opt_a = model.policy.get_submodule(name.split(".")[1]).optimizer.state_dict()
-        opt_b = loaded.policy.get_submodule(name.split(".")[1]).optimizer.state_dict()
-        assert len(opt_a["state"]) > 0
-        for sa, sb in zip(opt_a["state"].values(), opt_b["state"].values()):
-            th.testing.assert_close(sa["exp_avg"], sb["exp_avg"])
+    assert_same_networks_and_optimizers(model, loaded)
     assert loaded.subgoal_range == model.subgoal_range and loaded.end_goal_threshold == model.end_goal_threshold
     model.save_replay_buffer(tmp_path / "buffers")
     loaded.load_replay_buffer(tmp_path / "buffers.pkl")

@@ -2,10 +2,9 @@
 
 import numpy as np
 import pytest
-import torch as th
 
 from sb3_hrl2e import HIRO, HRL2E
-from tests.toy_env import PointEnv, deterministic_actions
+from tests.toy_env import PointEnv, assert_same_networks_and_optimizers, deterministic_actions
 
 SMALL = dict(policy_kwargs=dict(net_arch=[16, 16]), learning_starts=50, gate_learning_starts=80, batch_size=16,
              gate_batch_size=16, c=4, seed=0)
@@ -18,13 +17,7 @@ def test_save_load_same_actions_and_every_network(algo, tmp_path):
     model.save(tmp_path / "agent")
     loaded = algo.load(tmp_path / "agent.zip", env=PointEnv())
     np.testing.assert_array_equal(deterministic_actions(model), deterministic_actions(loaded))
-    for (name, a), (_, b) in zip(model.policy.state_dict().items(), loaded.policy.state_dict().items()):
-        th.testing.assert_close(a, b, msg=name)
-    for name in loaded._get_torch_save_params()[0][1:]:
-        opt_a = model.policy.get_submodule(name.split(".")[1]).optimizer.state_dict()
-        opt_b = loaded.policy.get_submodule(name.split(".")[1]).optimizer.state_dict()
-        for sa, sb in zip(opt_a["state"].values(), opt_b["state"].values()):
-            th.testing.assert_close(sa["exp_avg"], sb["exp_avg"])
+    assert_same_networks_and_optimizers(model, loaded)
     assert loaded.num_timesteps == 300 and loaded.n_low_level_policies == model.n_low_level_policies
     loaded.learn(100, reset_num_timesteps=False)
     assert loaded.num_timesteps == 400 and loaded.replay_buffer.size() == 100  # buffers are not in the zip

@@ -17,7 +17,10 @@ from stable_baselines3.common.vec_env import VecEnv
 
 from sb3_hrl2e.common.io import CheckedSaveLoadMixin
 from sb3_hrl2e.common.numerics import check_finite
-from sb3_hrl2e.common.wrappers import GoalConditionedAntWrapper, make_goal_conditioned_env
+from sb3_hrl2e.common.wrappers import (
+    GoalConditionedAntWrapper,
+    make_goal_conditioned_env,
+)
 
 
 def as_schedule(value: Union[float, Schedule]) -> Schedule:
@@ -83,12 +86,21 @@ class HierarchicalAlgorithm(CheckedSaveLoadMixin, OffPolicyAlgorithm):
         self,
         policy: Union[str, type[BasePolicy]],
         env: Union[GymEnv, str, None],
+        *,
         learning_rate: Union[float, Schedule],
+        actor_learning_rate: Union[float, Schedule],
         buffer_size: int,
         learning_starts: int,
         batch_size: int,
         tau: float,
         gamma: float,
+        policy_delay: int,
+        high_level_exploration_noise: float,
+        low_level_exploration_noise: float,
+        high_level_target_policy_noise: float,
+        high_level_target_noise_clip: float,
+        low_level_target_policy_noise: float,
+        low_level_target_noise_clip: float,
         policy_kwargs: Optional[dict[str, Any]],
         stats_window_size: int,
         tensorboard_log: Optional[str],
@@ -96,7 +108,20 @@ class HierarchicalAlgorithm(CheckedSaveLoadMixin, OffPolicyAlgorithm):
         seed: Optional[int],
         device: Union[th.device, str],
     ):
+        """Check and store the TD3 settings both levels share, then build the env as SB3 does."""
         name = type(self).__name__
+        check_positive_integers(batch_size=batch_size, buffer_size=buffer_size, policy_delay=policy_delay)
+        if batch_size > buffer_size:
+            raise ValueError(f"batch_size ({batch_size}) must not exceed buffer_size ({buffer_size})")
+        noises = dict(
+            high_level_exploration_noise=high_level_exploration_noise,
+            low_level_exploration_noise=low_level_exploration_noise,
+            high_level_target_policy_noise=high_level_target_policy_noise,
+            high_level_target_noise_clip=high_level_target_noise_clip,
+            low_level_target_policy_noise=low_level_target_policy_noise,
+            low_level_target_noise_clip=low_level_target_noise_clip,
+        )
+        check_non_negative_numbers(**noises)
         if isinstance(env, str) and env in self.policy_aliases:
             raise ValueError(
                 f"{name} takes the environment first: {name}(env, policy={env!r}); got the policy name {env!r} where the env belongs"
@@ -124,6 +149,10 @@ class HierarchicalAlgorithm(CheckedSaveLoadMixin, OffPolicyAlgorithm):
             sde_support=False,
             supported_action_spaces=(gym.spaces.Box,),
         )
+        self.actor_learning_rate = actor_learning_rate
+        self.policy_delay = policy_delay
+        for key, value in noises.items():
+            setattr(self, key, value)
         if env is not None:
             self.state_dim, self.goal_indices, self.goal_bound = goal_spec(self.env)
 

@@ -13,7 +13,13 @@ from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import GymEnv, Schedule
 from stable_baselines3.common.utils import update_learning_rate
 
-from sb3_hrl2e.common.base import HierarchicalAlgorithm, as_schedule, check_non_negative_numbers, check_positive_integers
+from sb3_hrl2e.common.base import (
+    HierarchicalAlgorithm,
+    as_schedule,
+    check_non_negative_numbers,
+    check_positive_integers,
+)
+from sb3_hrl2e.common.vectorized import without_parameter_grads
 from sb3_hrl2e.hac.policies import HACPolicy, HACState
 from sb3_hrl2e.hac.transitions import (
     Transition,
@@ -177,49 +183,41 @@ class HAC(HierarchicalAlgorithm):
         device: Union[th.device, str] = "auto",
         _init_setup_model: bool = True,
     ):
-        check_positive_integers(c=c, batch_size=batch_size, buffer_size=buffer_size, policy_delay=policy_delay)
+        check_positive_integers(c=c)
         if not isinstance(n_hindsight_goals, (int, np.integer)) or n_hindsight_goals < 0:
             raise ValueError(f"n_hindsight_goals must be an integer >= 0, got {n_hindsight_goals!r}")
         if not 0 <= subgoal_test_rate <= 1:
             raise ValueError(f"subgoal_test_rate must be in [0, 1], got {subgoal_test_rate!r}")
-        check_non_negative_numbers(
-            goal_threshold=goal_threshold,
+        check_non_negative_numbers(goal_threshold=goal_threshold)
+        super().__init__(
+            policy,
+            env,
+            learning_rate=learning_rate,
+            actor_learning_rate=actor_learning_rate,
+            buffer_size=buffer_size,
+            learning_starts=learning_starts,
+            batch_size=batch_size,
+            tau=tau,
+            gamma=gamma,
+            policy_delay=policy_delay,
             high_level_exploration_noise=high_level_exploration_noise,
             low_level_exploration_noise=low_level_exploration_noise,
             high_level_target_policy_noise=high_level_target_policy_noise,
             high_level_target_noise_clip=high_level_target_noise_clip,
             low_level_target_policy_noise=low_level_target_policy_noise,
             low_level_target_noise_clip=low_level_target_noise_clip,
-        )
-        super().__init__(
-            policy,
-            env,
-            learning_rate,
-            buffer_size,
-            learning_starts,
-            batch_size,
-            tau,
-            gamma,
-            policy_kwargs,
-            stats_window_size,
-            tensorboard_log,
-            verbose,
-            seed,
-            device,
+            policy_kwargs=policy_kwargs,
+            stats_window_size=stats_window_size,
+            tensorboard_log=tensorboard_log,
+            verbose=verbose,
+            seed=seed,
+            device=device,
         )
         self.c = c
         self.goal_threshold = goal_threshold
         self.subgoal_test_rate = subgoal_test_rate
         self.n_hindsight_goals = n_hindsight_goals
         self.high_level_q_bound = float(c) if high_level_q_bound is None else float(high_level_q_bound)
-        self.actor_learning_rate = actor_learning_rate
-        self.policy_delay = policy_delay
-        self.high_level_exploration_noise = high_level_exploration_noise
-        self.low_level_exploration_noise = low_level_exploration_noise
-        self.high_level_target_policy_noise = high_level_target_policy_noise
-        self.high_level_target_noise_clip = high_level_target_noise_clip
-        self.low_level_target_policy_noise = low_level_target_policy_noise
-        self.low_level_target_noise_clip = low_level_target_noise_clip
         self.end_goal = None if end_goal is None else [float(x) for x in end_goal]
         self.end_goal_threshold = end_goal_threshold
         self.subgoal_range = None if subgoal_range is None else [[float(x) for x in subgoal_range[0]], [float(x) for x in subgoal_range[1]]]
@@ -456,7 +454,8 @@ class HAC(HierarchicalAlgorithm):
         }
         if n_updates % self.policy_delay == 0:  # TD3's delayed actor and target updates
             pi = actor(data.observations)[0]
-            actor_loss = -q(th.cat([data.observations, pi], dim=-1), members=slice(0, 1)).mean()
+            with without_parameter_grads(critic):  # the actor's gradient flows through a frozen critic
+                actor_loss = -q(th.cat([data.observations, pi], dim=-1), members=slice(0, 1)).mean()
             logs[f"train/{level}/actor_loss"] = self._gradient_step(actor, actor_loss, f"{name.replace('_', '-')} actor loss")
             self._soft_update((critic, critic_target), (actor, actor_target))
         return logs

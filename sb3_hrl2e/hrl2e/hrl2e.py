@@ -13,10 +13,15 @@ from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import GymEnv, Schedule
 from stable_baselines3.common.utils import update_learning_rate
 
+from sb3_hrl2e.common.base import (
+    HierarchicalAlgorithm,
+    as_schedule,
+    check_non_negative_numbers,
+    check_positive_integers,
+)
 from sb3_hrl2e.common.buffers import GateDatabase, HighLevelReplayBuffer
 from sb3_hrl2e.common.correction import off_policy_correction
 from sb3_hrl2e.common.goals import gate_score, goal_transition, intrinsic_reward
-from sb3_hrl2e.common.base import HierarchicalAlgorithm, as_schedule, check_non_negative_numbers, check_positive_integers
 from sb3_hrl2e.common.numerics import NonFiniteError
 from sb3_hrl2e.common.vectorized import without_parameter_grads
 from sb3_hrl2e.hrl2e.policies import HierarchyState, HRL2EPolicy
@@ -150,52 +155,41 @@ class HRL2E(HierarchicalAlgorithm):
         self._check_arguments(
             n_low_level_policies=n_low_level_policies,
             c=c,
+            gate_batch_size=gate_batch_size,
             correction_policy_index=correction_policy_index,
             ensemble_target=ensemble_target,
-            batch_size=batch_size,
-            gate_batch_size=gate_batch_size,
-            buffer_size=buffer_size,
-            policy_delay=policy_delay,
             n_correction_candidates=n_correction_candidates,
-            noises=dict(
-                high_level_exploration_noise=high_level_exploration_noise,
-                low_level_exploration_noise=low_level_exploration_noise,
-                high_level_target_policy_noise=high_level_target_policy_noise,
-                high_level_target_noise_clip=high_level_target_noise_clip,
-                low_level_target_policy_noise=low_level_target_policy_noise,
-                low_level_target_noise_clip=low_level_target_noise_clip,
-                gate_epsilon=gate_epsilon,
-            ),
+            gate_epsilon=gate_epsilon,
         )
         super().__init__(
             policy,
             env,
-            learning_rate,
-            buffer_size,
-            learning_starts,
-            batch_size,
-            tau,
-            gamma,
-            policy_kwargs,
-            stats_window_size,
-            tensorboard_log,
-            verbose,
-            seed,
-            device,
+            learning_rate=learning_rate,
+            actor_learning_rate=actor_learning_rate,
+            buffer_size=buffer_size,
+            learning_starts=learning_starts,
+            batch_size=batch_size,
+            tau=tau,
+            gamma=gamma,
+            policy_delay=policy_delay,
+            high_level_exploration_noise=high_level_exploration_noise,
+            low_level_exploration_noise=low_level_exploration_noise,
+            high_level_target_policy_noise=high_level_target_policy_noise,
+            high_level_target_noise_clip=high_level_target_noise_clip,
+            low_level_target_policy_noise=low_level_target_policy_noise,
+            low_level_target_noise_clip=low_level_target_noise_clip,
+            policy_kwargs=policy_kwargs,
+            stats_window_size=stats_window_size,
+            tensorboard_log=tensorboard_log,
+            verbose=verbose,
+            seed=seed,
+            device=device,
         )
         self.n_low_level_policies = n_low_level_policies
         self.c = c
-        self.actor_learning_rate = actor_learning_rate
         self.gate_learning_rate = gate_learning_rate
         self.gate_batch_size = gate_batch_size
-        self.policy_delay = policy_delay
         self.high_level_reward_scale = high_level_reward_scale
-        self.high_level_exploration_noise = high_level_exploration_noise
-        self.low_level_exploration_noise = low_level_exploration_noise
-        self.high_level_target_policy_noise = high_level_target_policy_noise
-        self.high_level_target_noise_clip = high_level_target_noise_clip
-        self.low_level_target_policy_noise = low_level_target_policy_noise
-        self.low_level_target_noise_clip = low_level_target_noise_clip
         self.n_correction_candidates = n_correction_candidates
         self.correction_policy_index = correction_policy_index
         self.gate_input = gate_input
@@ -211,26 +205,15 @@ class HRL2E(HierarchicalAlgorithm):
     def _check_arguments(
         n_low_level_policies: int,
         c: int,
+        gate_batch_size: int,
         correction_policy_index: int,
         ensemble_target: str,
-        batch_size: int,
-        gate_batch_size: int,
-        buffer_size: int,
-        policy_delay: int,
         n_correction_candidates: int,
-        noises: dict[str, float],
+        gate_epsilon: float,
     ) -> None:
-        """Reject bad hyperparameters before anything is built, naming what is accepted."""
-        check_positive_integers(
-            n_low_level_policies=n_low_level_policies,
-            c=c,
-            batch_size=batch_size,
-            gate_batch_size=gate_batch_size,
-            buffer_size=buffer_size,
-            policy_delay=policy_delay,
-        )
-        if batch_size > buffer_size:
-            raise ValueError(f"batch_size ({batch_size}) must not exceed buffer_size ({buffer_size})")
+        """Reject bad HRL2E hyperparameters before anything is built, naming what is accepted
+        (the shared TD3 settings are checked by ``HierarchicalAlgorithm``)."""
+        check_positive_integers(n_low_level_policies=n_low_level_policies, c=c, gate_batch_size=gate_batch_size)
         if not 0 <= correction_policy_index < n_low_level_policies:
             raise ValueError(
                 f"correction_policy_index must be in [0, n_low_level_policies - 1] = [0, {n_low_level_policies - 1}], "
@@ -240,7 +223,7 @@ class HRL2E(HierarchicalAlgorithm):
             raise ValueError(f"ensemble_target must be one of {ENSEMBLE_TARGETS}, got {ensemble_target!r}")
         if n_correction_candidates < 2:
             raise ValueError(f"n_correction_candidates must be >= 2, got {n_correction_candidates}")
-        check_non_negative_numbers(**noises)
+        check_non_negative_numbers(gate_epsilon=gate_epsilon)
 
     def _setup_model(self) -> None:
         self._setup_lr_schedule()
