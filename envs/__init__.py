@@ -1,21 +1,32 @@
-"""HIRO ant tasks for gymnasium; importing this package registers ``hrl2e/AntMaze-v0`` and
-``hrl2e/AntPush-v0`` (so rl-zoo's ``--gym-packages envs`` works).
+"""Ant maze tasks for gymnasium; importing this package registers them (so rl-zoo's
+``--gym-packages envs`` works):
 
-Default episode lengths are the HRL2E paper's training horizons (REFERENCE.md): AntMaze 1500,
-AntPush 1000; override with ``gymnasium.make(env_id, max_episode_steps=500)`` for HIRO's
-evaluation protocol (together with ``terminate_on_success=False``).
+- ``hrl2e/AntMaze-v0``: HIRO's U-shaped AntMaze, the literature's task (HIRO, HAC, HRAC papers);
+- ``hrl2e/AntMazeHRL2E-v0``: the HRL2E authors' AntMaze, on which the HRL2E paper's Fig. 3(a) was
+  measured (one inner wall cell instead of HIRO's U wall);
+- ``hrl2e/AntPush-v0``: HIRO's AntPush (the authors used HIRO's layout).
+
+Default episode lengths are the HRL2E paper's training horizons (Sec. V-A): 1500 for the mazes,
+1000 for AntPush; HIRO's evaluation protocol uses ``gymnasium.make(env_id, max_episode_steps=500,
+terminate_on_success=False)`` (see :mod:`sb3_hrl2e.common.evaluation`).
+
+What differs from the authors' compiled model is listed in :mod:`envs.model`.
 """
 
 from __future__ import annotations
 
 import gymnasium
 
-from envs.ant_maze import AntMazeEnv, AntPushEnv
+from envs.ant_maze import AntMazeEnv, AntMazeHRL2EEnv, AntPushEnv
 
-ENV_IDS = {"AntMaze": "hrl2e/AntMaze-v0", "AntPush": "hrl2e/AntPush-v0"}
+ENV_IDS = {"AntMaze": "hrl2e/AntMaze-v0", "AntMazeHRL2E": "hrl2e/AntMazeHRL2E-v0", "AntPush": "hrl2e/AntPush-v0"}
 
-_MAX_EPISODE_STEPS = {"AntMaze": 1500, "AntPush": 1000}
-_ENTRY_POINTS = {"AntMaze": "envs.ant_maze:AntMazeEnv", "AntPush": "envs.ant_maze:AntPushEnv"}
+_MAX_EPISODE_STEPS = {"AntMaze": 1500, "AntMazeHRL2E": 1500, "AntPush": 1000}
+_ENTRY_POINTS = {
+    "AntMaze": "envs.ant_maze:AntMazeEnv",
+    "AntMazeHRL2E": "envs.ant_maze:AntMazeHRL2EEnv",
+    "AntPush": "envs.ant_maze:AntPushEnv",
+}
 
 for _name, _env_id in ENV_IDS.items():
     if _env_id not in gymnasium.registry:
@@ -50,4 +61,4 @@ def resolve_env_id(name: str) -> str:
     )
 
 
-__all__ = ["ENV_IDS", "AntMazeEnv", "AntPushEnv", "resolve_env_id"]
+__all__ = ["ENV_IDS", "AntMazeEnv", "AntMazeHRL2EEnv", "AntPushEnv", "resolve_env_id"]

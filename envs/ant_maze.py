@@ -1,6 +1,8 @@
-"""The HIRO ant tasks AntMaze and AntPush on gymnasium's ``MujocoEnv``.
+"""The HIRO ant tasks AntMaze and AntPush, and the HRL2E authors' AntMaze, on gymnasium's ``MujocoEnv``.
 
-Facts from REFERENCE.md ("The HIRO ant tasks"):
+As in HIRO's code (tensorflow/models ``research/efficient-hrl/environments/{maze_env,ant}.py``)
+and the HRL2E authors' copy (github qin-you/HRL2E at 8bc8424, ``environments/``); HIRO paper
+(Nachum et al. 2018) App. C, HRL2E paper Sec. V-A:
 
 - geometry: 8 x 8 cells, walls 4 high, cell (i, j) centred at ``(8 j - x0, 8 i - y0)`` so the ant
   starts at (0, 0); targets AntMaze (0, 16), AntPush (0, 19);
@@ -19,6 +21,8 @@ from gymnasium import spaces, utils
 from gymnasium.envs.mujoco import MujocoEnv
 
 from envs.layouts import (
+    ANT_MAZE_HRL2E_MAP,
+    ANT_MAZE_HRL2E_TARGET,
     ANT_MAZE_MAP,
     ANT_MAZE_TARGET,
     ANT_PUSH_MAP,
@@ -150,11 +154,22 @@ class AntMazeEnv(MujocoEnv, utils.EzPickle):
         }
 
 
+class AntMazeHRL2EEnv(AntMazeEnv):
+    """The HRL2E authors' AntMaze (HRL2E paper Fig. 2(a) and Fig. 3(a)): HIRO's AntMaze with the
+    inner wall reduced to the single cell (2, 1), so the ant can cut through cells (2, 2) and
+    (2, 3) to the target (0, 16). Same spaces, reward, info and episode length as :class:`AntMazeEnv`.
+    """
+
+    MAZE_MAP = ANT_MAZE_HRL2E_MAP
+    TARGET = ANT_MAZE_HRL2E_TARGET
+
+
 class AntPushEnv(AntMazeEnv):
     """HIRO's AntPush: a block at the ``"M"`` cell must be pushed aside to reach (0, 19).
 
-    The block slides in x and y, collides with the ant and the walls, and is not observed; the
-    ant keeps qpos[:15] / qvel[:14]. Same spaces, reward and info as :class:`AntMazeEnv`.
+    The block (a full cell, mass 0.0002, resting on the floor) slides in x and y, collides with
+    the ant, the walls and the floor, and is not observed; the ant keeps qpos[:15] / qvel[:14].
+    Same spaces, reward and info as :class:`AntMazeEnv`.
     """
 
     MAZE_MAP = ANT_PUSH_MAP

@@ -1,6 +1,10 @@
-"""Maze layouts and cell geometry of the HIRO ant tasks.
+"""Maze layouts and cell geometry of the HIRO ant tasks and of the HRL2E authors' AntMaze.
 
-Facts from REFERENCE.md ("The HIRO ant tasks"): cells are listed row by row with ``1`` = wall,
+Layouts from HIRO's code (tensorflow/models, ``research/efficient-hrl/environments/maze_env_utils.py``,
+``construct_maze``) and the HRL2E authors' copy of it (github qin-you/HRL2E,
+``environments/maze_env_utils.py`` at 8bc8424, the only version of that file), where AntMaze
+differs: its row 2 is ``[1, 1, 0, 0, 1]``, a single inner wall cell instead of HIRO's U wall.
+Cells are listed row by row with ``1`` = wall,
 ``0`` = free, ``"r"`` = start and ``"M"`` = movable block. Cells are 8 x 8 (maze_size_scaling 8)
 and the cell at (row i, col j) has its centre at ``x = 8 j - x0``, ``y = 8 i - y0`` where
 ``(x0, y0)`` is the centre of the start cell, so the ant starts at (0, 0) and y grows with the row
@@ -28,6 +32,17 @@ ANT_MAZE_MAP = [
 ]
 ANT_MAZE_TARGET = (0.0, 16.0)
 
+# The HRL2E authors' AntMaze, on which the HRL2E paper's Fig. 3 was measured: the ant still starts
+# in the top-left cell and the target is the same, but only cell (2, 1) separates them.
+ANT_MAZE_HRL2E_MAP = [
+    [1, 1, 1, 1, 1],
+    [1, START, 0, 0, 1],
+    [1, 1, 0, 0, 1],
+    [1, 0, 0, 0, 1],
+    [1, 1, 1, 1, 1],
+]
+ANT_MAZE_HRL2E_TARGET = ANT_MAZE_TARGET
+
 ANT_PUSH_MAP = [
     [1, 1, 1, 1, 1],
     [1, 0, START, 1, 1],
@@ -53,7 +68,7 @@ def cell_xy(maze_map: list[list], i: int, j: int, cell_size: float = CELL_SIZE) 
     """Centre (x, y), shape (2,), of cell (row ``i``, col ``j``): ``(s j - x0, s i - y0)``.
 
     ``(x0, y0)`` is the centre of the start cell in the same formula, so the start is (0, 0)
-    (REFERENCE.md, HIRO ant tasks).
+    (HIRO's ``maze_env.py``: ``pos = (j * size_scaling - torso_x, i * size_scaling - torso_y)``).
     """
     i0, j0 = start_cell(maze_map)
     return np.array([cell_size * (j - j0), cell_size * (i - i0)], dtype=np.float64)

@@ -1,9 +1,24 @@
-"""Build the MuJoCo model of a HIRO ant task from gymnasium's ant asset with ``mujoco.MjSpec``.
+"""Build the MuJoCo model of an ant maze from gymnasium's ant asset with ``mujoco.MjSpec``.
 
-Edits to gymnasium's ``ant.xml`` (REFERENCE.md, "Ant model"): timestep 0.02 s, RK4 integrator,
-every motor ``ctrlrange [-30, 30]`` with gear 1. Walls are 8 x 8 x 4 boxes at the cell centres
-given by :func:`envs.layouts.cell_xy`. A movable block ``"M"`` is a body with two slide joints
-(x and y) added after the ant, so the ant keeps qpos[:15] and qvel[:14].
+The result matches the HRL2E authors' model (github qin-you/HRL2E at 8bc8424:
+``environments/assets/ant.xml`` for the ant, ``environments/maze_env.py`` for walls and block),
+itself HIRO's (tensorflow/models ``research/efficient-hrl/environments``). Edits to gymnasium's
+``ant.xml``:
+
+- timestep 0.02 s, RK4 integrator, every motor ``ctrlrange [-30, 30]`` with gear 1;
+- contact softness ``solimp = (0.8, 0.8, 0.01)`` on every geom (the authors' default geom; gymnasium's
+  file leaves MuJoCo's ``(0.9, 0.95, 0.001)``), or ``(0.995, 0.995, 0.01)`` on every geom when the
+  maze has a movable block (``maze_env.py``: "better contact detection");
+- walls: 8 x 8 x 4 boxes at the cell centres of :func:`envs.layouts.cell_xy`, ``contype 1,
+  conaffinity 1``;
+- a movable block ``"M"``: a full-cell box resting on the floor, mass 0.0002, two slide joints (x,
+  y) with damping 0 and armature 0, colliding with the floor, walls and ant; it is added after the
+  ant, so the ant keeps qpos[:15] and qvel[:14].
+
+Compared with the compiled authors' ``ant.xml`` (checked with ``mujoco.MjModel`` field by field:
+geom friction, margin, solref, solimp, condim, contype/conaffinity, sizes, body masses and
+inertias, joint ranges, armature, damping, actuator order, gear and ctrlrange, options) what still
+differs is cosmetic: gymnasium's floor has a checker material and the torso a ``track`` camera.
 """
 
 from __future__ import annotations
@@ -20,19 +35,10 @@ ANT_XML = os.path.join(os.path.dirname(gymnasium.__file__), "envs", "mujoco", "a
 TIMESTEP = 0.02
 CTRL_LIMIT = 30.0
 
-# Collision bits: the ant (contype 1, conaffinity 0) touches the floor and the walls; the block
-# touches the ant and the walls but not the floor.
-FLOOR_CONTYPE, FLOOR_CONAFFINITY = 4, 1
-WALL_CONTYPE, WALL_CONAFFINITY = 1, 3
-BLOCK_CONTYPE, BLOCK_CONAFFINITY = 2, 1
-
-# deviation: HIRO's block (mass 2e-4) rubs on the floor; ours stands on it without contact (see
-# the collision bits) and is slowed by viscous joint damping instead, which keeps RK4 at dt 0.02
-# stable. It is slightly smaller than
-# a cell so it does not catch on the corners of neighbouring walls.
-BLOCK_MASS = 0.5
-BLOCK_DAMPING = 1.0
-BLOCK_SHRINK = 0.98
+# MuJoCo's 5-number solimp with the authors' first three values (the last two are MuJoCo's defaults).
+ANT_SOLIMP = (0.8, 0.8, 0.01, 0.5, 2.0)
+BLOCK_SOLIMP = (0.995, 0.995, 0.01, 0.5, 2.0)
+BLOCK_MASS = 0.0002
 
 
 def build_ant_maze_spec(maze_map: list[list], cell_size: float = CELL_SIZE) -> mujoco.MjSpec:
@@ -49,9 +55,6 @@ def build_ant_maze_spec(maze_map: list[list], cell_size: float = CELL_SIZE) -> m
         actuator.ctrlrange = [-CTRL_LIMIT, CTRL_LIMIT]
         actuator.gear = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0]
 
-    floor = spec.geom("floor")
-    floor.contype, floor.conaffinity = FLOOR_CONTYPE, FLOOR_CONAFFINITY
-
     half = cell_size / 2
     half_height = WALL_HEIGHT / 2
     for i, j in cells_of(maze_map, WALL):
@@ -61,17 +64,21 @@ def build_ant_maze_spec(maze_map: list[list], cell_size: float = CELL_SIZE) -> m
             type=mujoco.mjtGeom.mjGEOM_BOX,
             pos=[x, y, half_height],
             size=[half, half, half_height],
-            contype=WALL_CONTYPE,
-            conaffinity=WALL_CONAFFINITY,
+            contype=1,
+            conaffinity=1,
             rgba=[0.4, 0.4, 0.4, 1.0],
         )
-    for i, j in cells_of(maze_map, BLOCK):
-        _add_block(spec, f"block_{i}_{j}", cell_xy(maze_map, i, j, cell_size), half * BLOCK_SHRINK)
+    blocks = cells_of(maze_map, BLOCK)
+    for i, j in blocks:
+        _add_block(spec, f"block_{i}_{j}", cell_xy(maze_map, i, j, cell_size), half)
+    solimp = BLOCK_SOLIMP if blocks else ANT_SOLIMP
+    for geom in spec.geoms:
+        geom.solimp = solimp
     return spec
 
 
 def _add_block(spec: mujoco.MjSpec, name: str, xy, half_size: float) -> None:
-    """Add a movable box body with x and y slide joints at ``xy`` (shape (2,))."""
+    """Add a movable box body resting on the floor at ``xy`` (shape (2,)), with x and y slide joints."""
     half_height = WALL_HEIGHT / 2
     body = spec.worldbody.add_body(name=name, pos=[xy[0], xy[1], half_height])
     for axis_name, axis in (("x", [1.0, 0.0, 0.0]), ("y", [0.0, 1.0, 0.0])):
@@ -79,7 +86,7 @@ def _add_block(spec: mujoco.MjSpec, name: str, xy, half_size: float) -> None:
             name=f"{name}_{axis_name}",
             type=mujoco.mjtJoint.mjJNT_SLIDE,
             axis=axis,
-            damping=BLOCK_DAMPING,
+            damping=0.0,
             armature=0.0,
             limited=mujoco.mjtLimited.mjLIMITED_FALSE,
         )
@@ -88,7 +95,7 @@ def _add_block(spec: mujoco.MjSpec, name: str, xy, half_size: float) -> None:
         type=mujoco.mjtGeom.mjGEOM_BOX,
         size=[half_size, half_size, half_height],
         mass=BLOCK_MASS,
-        contype=BLOCK_CONTYPE,
-        conaffinity=BLOCK_CONAFFINITY,
+        contype=1,
+        conaffinity=1,
         rgba=[0.9, 0.1, 0.1, 1.0],
     )

@@ -1,7 +1,8 @@
-"""The HIRO ant tasks: registration, geometry, reward, the AntPush block, checkers, rendering."""
+"""The ant tasks: registration, geometry, contact parameters, reward, the AntPush block, checkers, rendering."""
 
 import warnings
 
+import mujoco
 import gymnasium
 import numpy as np
 import pytest
@@ -12,10 +13,17 @@ import envs
 
 ZERO_ACTION = np.zeros(8, dtype=np.float32)
 
-# Hand-copied from REFERENCE.md so that a wrong layout in envs/ fails these tests.
+# Hand-copied from HIRO's and the HRL2E authors' maze_env_utils.py (construct_maze) so that a
+# wrong layout in envs/ fails these tests.
 EXPECTED = {
     "AntMaze": {
         "walls": ["11111", "1...1", "111.1", "1...1", "11111"],
+        "start": (1, 1),
+        "target": (0.0, 16.0),
+        "nq": 15,
+    },
+    "AntMazeHRL2E": {
+        "walls": ["11111", "1...1", "11..1", "1...1", "11111"],
         "start": (1, 1),
         "target": (0.0, 16.0),
         "nq": 15,
@@ -73,7 +81,7 @@ def test_spaces_and_motors(name):
     assert model.nq == EXPECTED[name]["nq"]
 
 
-@pytest.mark.parametrize("name,steps", [("AntMaze", 1500), ("AntPush", 1000)])
+@pytest.mark.parametrize("name,steps", [("AntMaze", 1500), ("AntMazeHRL2E", 1500), ("AntPush", 1000)])
 def test_episode_length(name, steps):
     assert make(name).spec.max_episode_steps == steps
     assert make(name, max_episode_steps=500).spec.max_episode_steps == 500
@@ -128,7 +136,7 @@ def test_target_and_teleport(name):
     assert reward == pytest.approx(-info["distance"])
 
 
-@pytest.mark.parametrize("name,cell", [("AntMaze", (1, 3)), ("AntPush", (2, 1))])
+@pytest.mark.parametrize("name,cell", [("AntMaze", (1, 3)), ("AntMazeHRL2E", (1, 3)), ("AntPush", (2, 1))])
 def test_teleport_to_far_free_cell(name, cell):
     env = make(name)
     unwrapped = env.unwrapped
@@ -173,17 +181,105 @@ def test_block_sits_in_its_cell_and_moves_under_a_force():
     np.testing.assert_allclose(env.unwrapped.data.xpos[block], [0.0, 8.0, 2.0])
     path = _push_block(env, [-5.0, 0.0], steps=5)
     assert path[-1, 0] < -0.5
-    assert path[-1, 1] == pytest.approx(8.0)
+    assert path[-1, 1] == pytest.approx(8.0, abs=0.1)
 
 
 def test_block_stops_at_the_wall_face():
     env = make("AntPush")
     env.reset(seed=0)
-    path = _push_block(env, [-20.0, 0.0], steps=200)
-    # Wall (2, 0) has its face at x = -12; the block's half width is 0.98 * 4.
-    face_stop = -12.0 + 0.98 * 4.0
+    path = _push_block(env, [-5.0, 0.0], steps=200)
+    # Wall (2, 0) has its face at x = -12; the block is a full cell (half width 4).
+    face_stop = -12.0 + 4.0
     assert path[-1, 0] == pytest.approx(face_stop, abs=0.1)
     assert path[:, 0].min() > face_stop - 0.3
+
+
+def test_the_ant_pushes_the_block():
+    """A scripted push: the ant, placed against the block's top face, is driven at 2 units/s in +y."""
+    env = make("AntPush", max_episode_steps=10_000)
+    unwrapped = env.unwrapped
+    env.reset(seed=0)
+    qpos = unwrapped.init_qpos.copy()
+    qpos[:2] = [0.0, 8.0 - 4.0 - 0.6]  # block (2, 2) centred at (0, 8), face at y = 4; torso radius 0.25
+    unwrapped.set_state(qpos, np.zeros_like(unwrapped.init_qvel))
+    for _ in range(40):
+        qvel = unwrapped.data.qvel.copy()
+        qvel[:2] = [0.0, 2.0]
+        unwrapped.set_state(unwrapped.data.qpos.copy(), qvel)
+        env.step(ZERO_ACTION)
+    block_y = unwrapped.data.xpos[_block(env), 1]
+    assert block_y - 8.0 >= 1.0
+
+
+def test_random_steps_keep_antpush_finite_and_the_block_inside():
+    env = make("AntPush", max_episode_steps=10_000)
+    env.action_space.seed(0)
+    env.reset(seed=0)
+    unwrapped = env.unwrapped
+    block = _block(env)
+    for _ in range(10_000):
+        obs, *_ = env.step(env.action_space.sample())
+        assert np.isfinite(obs).all() and np.isfinite(unwrapped.data.qpos).all()
+    x, y, z = unwrapped.data.xpos[block]
+    # inside the outer walls: free cells span x in [-12, 12], y in [-4, 20]
+    assert -12.0 <= x <= 12.0 and -4.0 <= y <= 20.0 and z == pytest.approx(2.0, abs=0.05)
+
+
+def test_contact_parameters_match_the_authors_ant():
+    """Defaults of the HRL2E authors' ant.xml (qin-you/HRL2E 8bc8424, environments/assets/ant.xml) on
+    every geom; with the AntPush block every geom gets solimp (0.995, 0.995, 0.01) (maze_env.py)."""
+    for name, solimp in (("AntMaze", [0.8, 0.8, 0.01]), ("AntMazeHRL2E", [0.8, 0.8, 0.01]), ("AntPush", [0.995, 0.995, 0.01])):
+        model = make(name).unwrapped.model
+        np.testing.assert_allclose(model.geom_solimp[:, :3], np.tile(solimp, (model.ngeom, 1)))
+        np.testing.assert_allclose(model.geom_solref, np.tile([0.02, 1.0], (model.ngeom, 1)))
+        np.testing.assert_allclose(model.geom_friction, np.tile([1.0, 0.5, 0.5], (model.ngeom, 1)))
+        np.testing.assert_allclose(model.geom_margin, 0.01)
+        np.testing.assert_array_equal(model.geom_condim, 3)
+        ant = [k for k in range(model.ngeom) if model.geom_bodyid[k] != 0 and not model.geom(k).name.startswith("block")]
+        np.testing.assert_array_equal(model.geom_contype[ant], 1)
+        np.testing.assert_array_equal(model.geom_conaffinity[ant], 0)
+        world = [k for k in range(model.ngeom) if model.geom_bodyid[k] == 0]
+        np.testing.assert_array_equal(model.geom_contype[world], 1)
+        np.testing.assert_array_equal(model.geom_conaffinity[world], 1)
+        np.testing.assert_allclose(model.dof_armature[6:14], 1.0)
+        np.testing.assert_allclose(model.dof_damping[6:14], 1.0)
+
+
+def test_block_as_the_authors_built_it():
+    model = make("AntPush").unwrapped.model
+    body = model.body("block_2_2")
+    geom = model.geom("block_2_2_geom")
+    assert body.mass[0] == pytest.approx(0.0002)
+    np.testing.assert_allclose(geom.size, [4.0, 4.0, 2.0])  # a full 8 x 8 cell, 4 high
+    assert body.pos[2] - geom.size[2] == pytest.approx(0.0)  # resting on the floor
+    for axis in ("x", "y"):
+        joint = model.joint(f"block_2_2_{axis}")
+        assert joint.type[0] == mujoco.mjtJoint.mjJNT_SLIDE
+        assert model.dof_damping[joint.dofadr[0]] == 0.0 and model.dof_armature[joint.dofadr[0]] == 0.0
+    assert geom.contype[0] == 1 and geom.conaffinity[0] == 1
+
+
+def _ray_distance(name, start_cell, direction):
+    """Distance from the centre of ``start_cell`` (1 unit above the floor) to the first wall along
+    ``direction`` (x, y), from ``mujoco.mj_ray`` against the static geoms only."""
+    env = make(name)
+    env.reset(seed=0)
+    unwrapped = env.unwrapped
+    x, y = unwrapped.cell_xy(*start_cell)
+    geomid = np.zeros(1, dtype=np.int32)
+    vec = np.array([*direction, 0.0], dtype=np.float64)
+    distance = mujoco.mj_ray(unwrapped.model, unwrapped.data, np.array([x, y, 1.0]), vec, None, 1, -1, geomid)
+    return distance, unwrapped.model.geom(int(geomid[0])).name
+
+
+def test_ray_casts_tell_the_two_mazes_apart():
+    # From cell (1, 2) straight down the rows (+y): HIRO's U wall is in the next cell, the authors'
+    # maze is open down to the outer wall (4, 2).
+    assert _ray_distance("AntMaze", (1, 2), (0.0, 1.0)) == pytest.approx((4.0, "wall_2_2"))
+    assert _ray_distance("AntMazeHRL2E", (1, 2), (0.0, 1.0)) == pytest.approx((20.0, "wall_4_2"))
+    # From the start (+y) both mazes have the wall cell (2, 1).
+    for name in ("AntMaze", "AntMazeHRL2E"):
+        assert _ray_distance(name, (1, 1), (0.0, 1.0)) == pytest.approx((4.0, "wall_2_1"))
 
 
 @pytest.mark.parametrize("name", list(EXPECTED))
