@@ -18,9 +18,6 @@ from typing import Any, Optional, Sequence
 
 import yaml
 
-HIRO_TASKS = ("hrl2e/AntMaze-v0", "hrl2e/AntPush-v0")
-
-
 def _infer_algo(path: Path) -> str:
     """The algorithm of a model in the zoo's layout ``<folder>/<algo>/<env>_<run>/<file>.zip``."""
     from sb3_hrl2e.zoo import ALGORITHMS
@@ -39,20 +36,6 @@ def _infer_env(path: Path) -> str:
         if loaded and loaded.get("env"):
             return str(loaded["env"])
     raise ValueError(f"no zoo args.yml next to {path} names the env: pass --env (e.g. hrl2e/AntMaze-v0)")
-
-
-def make_eval_env(env: str, max_episode_steps: Optional[int] = 500, **make_kwargs: Any):
-    """The evaluation env: HIRO's protocol on our tasks (``max_episode_steps`` 500, success at the
-    last step, so ``terminate_on_success=False``); other ids get only ``max_episode_steps``."""
-    import envs
-    from sb3_hrl2e.common.wrappers import make_goal_conditioned_env
-
-    env_id = envs.resolve_env_id(env)
-    if env_id in HIRO_TASKS:
-        make_kwargs.setdefault("terminate_on_success", False)
-    if max_episode_steps:
-        make_kwargs["max_episode_steps"] = max_episode_steps
-    return make_goal_conditioned_env(env_id, **make_kwargs)
 
 
 def latest_model(folder: str, algo: str, env: str, exp_id: int = 0, best: bool = False) -> Path:
@@ -97,26 +80,31 @@ def load_model(path: str | os.PathLike, algo: Optional[str] = None):
 
 
 def evaluate(path: str | os.PathLike, algo: Optional[str] = None, env: Optional[str] = None, n_episodes: int = 20,
-             seed: int = 10_000, max_episode_steps: Optional[int] = 500, json_path: Optional[str] = None) -> dict:
-    """Deterministic success rate and return over ``n_episodes``; printed, written as JSON
-    (default: ``<model>.evaluation.json``), and returned as a dict."""
-    from sb3_hrl2e.common.evaluation import evaluate_success
+             seed: int = 10_000, max_episode_steps: Optional[int] = None, json_path: Optional[str] = None,
+             protocol: str = "hrl2e") -> dict:
+    """Deterministic success rate and return over ``n_episodes`` under an evaluation ``protocol``
+    (:data:`sb3_hrl2e.common.evaluation.PROTOCOLS`; ``max_episode_steps`` overrides its horizon);
+    printed, written as JSON (default: ``<model>.evaluation.json``), and returned as a dict."""
+    from sb3_hrl2e.common.evaluation import evaluate_success, get_protocol, make_evaluation_env
+
+    get_protocol(protocol)
 
     path = Path(path)
     algo, model = load_model(path, algo)
     env = env or _infer_env(path)
-    eval_env = make_eval_env(env, max_episode_steps)
-    result = evaluate_success(model, eval_env, n_episodes=n_episodes, seed=seed, deterministic=True)
+    eval_env = make_evaluation_env(env, protocol, **({"max_episode_steps": max_episode_steps} if max_episode_steps else {}))
+    horizon = eval_env.spec.max_episode_steps if eval_env.spec else None
+    result = evaluate_success(model, eval_env, n_episodes=n_episodes, seed=seed, deterministic=True, protocol=protocol)
     eval_env.close()
     report = {
-        "model": str(path), "algo": algo, "env": env, "n_episodes": n_episodes, "max_episode_steps": max_episode_steps,
+        "model": str(path), "algo": algo, "env": env, "n_episodes": n_episodes, "protocol": protocol, "max_episode_steps": horizon,
         "seed": seed, "success_rate": result.success_rate, "mean_return": result.mean_return,
-        "successes": result.successes, "returns": result.returns,
+        "successes": result.successes, "returns": result.returns, "lengths": result.lengths,
     }
     json_path = json_path or str(path.with_suffix(".evaluation.json"))
     with open(json_path, "w") as f:
         json.dump(report, f, indent=2)
-    print(f"{algo} on {env}, {n_episodes} deterministic episodes of at most {max_episode_steps} steps: "
+    print(f"{algo} on {env}, {n_episodes} deterministic episodes of at most {horizon} steps ({protocol!r} protocol): "
           f"success rate {result.success_rate:.2f}, mean return {result.mean_return:.1f} (written to {json_path})")
     return report
 
@@ -130,7 +118,9 @@ def video(path: str | os.PathLike, out: str, algo: Optional[str] = None, env: Op
     path = Path(path)
     algo, model = load_model(path, algo)
     env = env or _infer_env(path)
-    render_env = make_eval_env(env, n_steps, render_mode="rgb_array")
+    from sb3_hrl2e.common.evaluation import make_evaluation_env
+
+    render_env = make_evaluation_env(env, "hiro", max_episode_steps=n_steps, render_mode="rgb_array")
     n_frames = record_episode(model, render_env, out, n_steps=n_steps, seed=seed, fps=fps)
     render_env.close()
     print(f"wrote {out} ({n_frames} frames)")
@@ -138,6 +128,7 @@ def video(path: str | os.PathLike, out: str, algo: Optional[str] = None, env: Op
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from sb3_hrl2e.common.evaluation import PROTOCOLS
     from sb3_hrl2e.zoo import ALGORITHMS
 
     parser = argparse.ArgumentParser(prog="sb3-hrl2e", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -153,7 +144,11 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--env", help="env id or short name (default: from the zoo's args.yml next to the model)")
     ev.add_argument("-n", "--n-episodes", type=int, default=20)
     ev.add_argument("--seed", type=int, default=10_000, help="seed of the first episode")
-    ev.add_argument("--max-episode-steps", type=int, default=500, help="HIRO's evaluation horizon (0: the env's)")
+    ev.add_argument("--protocol", default="hrl2e", choices=sorted(PROTOCOLS),
+                    help="hrl2e: the task's training horizon, success at any step (HRL2E paper); hiro: 500 steps, "
+                    "success at the last step (HIRO paper); authors-replan: as hrl2e with a new goal and member at "
+                    "every step (the HRL2E authors' evaluate())")
+    ev.add_argument("--max-episode-steps", type=int, default=0, help="override the protocol's horizon (0: the protocol's)")
     ev.add_argument("--json", help="where to write the result (default: <model>.evaluation.json)")
 
     pl = sub.add_parser("plot", help="Fig. 3: success rate vs steps from the zoo's evaluations.npz")
@@ -186,7 +181,7 @@ def main(argv: Optional[Sequence[str]] = None) -> None:
     args = build_parser().parse_args(argv)
     try:
         if args.command == "evaluate":
-            evaluate(*_model_from_args(args), args.n_episodes, args.seed, args.max_episode_steps or None, args.json)
+            evaluate(*_model_from_args(args), args.n_episodes, args.seed, args.max_episode_steps or None, args.json, args.protocol)
         elif args.command == "plot":
             import envs
             from sb3_hrl2e import zoo

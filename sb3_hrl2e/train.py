@@ -11,7 +11,14 @@ Every option of ``python -m rl_zoo3.train`` works (``-i`` to continue, ``-params
   (``AntMaze``, ``AntMaze-v0``) and gymnasium-robotics ids work; the zoo names the run folder
   ``logs/<algo>/<env id with / replaced by ->_<run>/``, e.g. ``logs/hrl2e/hrl2e-AntMaze-v0_1/``;
 - ``--conf-file`` defaults to ``zoo_configs/<algo>.yml``, ``--gym-packages`` always includes ``envs``;
-- every key of the config file and of ``-params`` is checked against the algorithm's constructor.
+- every key of the config file and of ``-params`` is checked against the algorithm's constructor;
+- ``--eval-protocol`` (``hrl2e``, the default, or ``hiro``; see :mod:`sb3_hrl2e.common.evaluation`)
+  sets the periodic evaluation's env up on our tasks (horizon; whether success ends the episode),
+  under any ``--eval-env-kwargs`` given; on the paper's tasks (``hrl2e/AntMazeHRL2E-v0``,
+  ``hrl2e/AntPush-v0``) evaluation defaults to the HRL2E paper's 20 episodes every 1e4 steps;
+- with ``--save-replay-buffer``, every ``--save-freq`` checkpoint also writes the replay buffers
+  to ``replay_buffer.pkl`` in the run folder, so ``-i <run>/rl_model_<n>_steps.zip`` continues a
+  run that was killed with its buffers (the zoo alone saves them only at the end).
 """
 
 from __future__ import annotations
@@ -21,6 +28,10 @@ import sys
 from typing import Optional, Sequence
 
 DEFAULT_ENV = "hrl2e/AntMaze-v0"
+# HRL2E paper Sec. V-A: "we evaluate methods every 1e4 steps, and in each evaluation ... twenty times"
+PAPER_TASKS = ("hrl2e/AntMazeHRL2E-v0", "hrl2e/AntPush-v0")
+PAPER_EVALUATION = {"--eval-freq": "10000", "--eval-episodes": "20"}
+ZOO_PROTOCOLS = ("hrl2e", "hiro")
 
 
 def _pre_parser() -> argparse.ArgumentParser:
@@ -30,7 +41,29 @@ def _pre_parser() -> argparse.ArgumentParser:
     parser.add_argument("-conf", "--conf-file", default=None)
     parser.add_argument("--gym-packages", nargs="+", default=[])
     parser.add_argument("-params", "--hyperparams", nargs="+", default=None)
+    parser.add_argument("--eval-protocol", default="hrl2e")
+    parser.add_argument("--eval-env-kwargs", nargs="+", default=[])
     return parser
+
+
+def evaluation_argv(env_id: str, protocol: str, eval_env_kwargs: Sequence[str], rest: Sequence[str]) -> list[str]:
+    """The zoo's evaluation options for ``protocol`` on ``env_id``: the protocol's env kwargs before
+    the user's ``--eval-env-kwargs`` (the last value of a key wins), and the paper's frequency and
+    episode count on :data:`PAPER_TASKS` unless given."""
+    from sb3_hrl2e.common.evaluation import protocol_env_kwargs
+
+    if protocol not in ZOO_PROTOCOLS:
+        raise ValueError(
+            f"--eval-protocol {protocol!r}: the zoo's periodic evaluation takes one of {ZOO_PROTOCOLS} "
+            "('authors-replan' works with `sb3-hrl2e evaluate --protocol authors-replan` on a saved model)"
+        )
+    items = [f"{key}:{value}" for key, value in protocol_env_kwargs(env_id, protocol).items()] + list(eval_env_kwargs)
+    out = ["--eval-env-kwargs", *items] if items else []
+    if env_id in PAPER_TASKS:
+        for flag, value in PAPER_EVALUATION.items():
+            if not any(arg == flag or arg.startswith(flag + "=") for arg in rest):
+                out += [flag, value]
+    return out
 
 
 def zoo_argv(argv: Sequence[str]) -> list[str]:
@@ -47,6 +80,7 @@ def zoo_argv(argv: Sequence[str]) -> list[str]:
         zoo.check_config_file(known.algo, conf)
     out = [*rest, "--algo", known.algo, "--env", env_id, "--conf-file", conf]
     out += ["--gym-packages", "envs", *[p for p in known.gym_packages if p != "envs"]]
+    out += evaluation_argv(env_id, known.eval_protocol, known.eval_env_kwargs, rest)
     if known.hyperparams:
         zoo.check_hyperparams(known.algo, {item.split(":", 1)[0]: None for item in known.hyperparams}, where="-params")
         out += ["-params", *known.hyperparams]
@@ -67,7 +101,13 @@ def main(argv: Optional[Sequence[str]] = None) -> None:
     from sb3_hrl2e import zoo
 
     zoo.register_algorithms()
+    import rl_zoo3.exp_manager
     import rl_zoo3.train
+
+    if "--save-replay-buffer" in new_argv:
+        from sb3_hrl2e.common.callbacks import ResumableCheckpointCallback
+
+        rl_zoo3.exp_manager.CheckpointCallback = ResumableCheckpointCallback  # buffers saved with each checkpoint
 
     with zoo.zoo_argv("sb3_hrl2e.train", new_argv):
         rl_zoo3.train.train()

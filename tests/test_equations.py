@@ -24,8 +24,10 @@ def member_forward(mlp, k, x):
 # ----- Eq. 5, 6, 8, 14: what one rollout stores -----
 
 
-def rollout(c=3, steps=7, max_episode_steps=50):
-    model = HRL2E(PointEnv(max_episode_steps=max_episode_steps), n_low_level_policies=2, c=c, learning_starts=10**6, **SMALL)
+def rollout(c=3, steps=7, max_episode_steps=50, learning_starts=10**6):
+    model = HRL2E(
+        PointEnv(max_episode_steps=max_episode_steps), n_low_level_policies=2, c=c, learning_starts=learning_starts, **SMALL
+    )
     model.learn(steps)
     return model
 
@@ -45,7 +47,7 @@ def test_low_level_transitions_follow_eq5_and_eq8():
 
 
 def test_high_level_transition_and_gate_sample_follow_eq6_and_eq14():
-    model = rollout()
+    model = rollout(learning_starts=0)  # gate samples are stored only after the warm-up
     low, high, gates = model.replay_buffer, model.high_level_replay_buffer, model.gate_replay_buffer
     assert high.size() == 2  # steps 0-2 and 3-5; step 6 is an unfinished segment
     target = np.array([3.0, 0.0])

@@ -38,13 +38,45 @@ def test_every_yaml_entry_builds_a_model(algo, env_id):
     assert {"n_timesteps", "policy"} <= set(entry) or env_id == "default"
 
 
-def test_paper_entries_have_paper_budget_and_log_success():
+# The HRL2E authors' run (qin-you/HRL2E 8bc8424: train_param_hiro.csv rows 1 and 3, hiro.py), shared by
+# the three algorithms on the paper's tasks.
+AUTHORS_SHARED = {
+    "n_timesteps": 1.1e6,
+    "learning_starts": 100_000,
+    "high_level_exploration_noise": 3 / 10,
+    "low_level_exploration_noise": 1 / 30,
+    "policy_delay": 1,
+    "learning_rate": 1e-3,
+    "actor_learning_rate": 1e-4,
+    "batch_size": 100,
+    "tau": 0.005,
+    "gamma": 0.99,
+    "c": 10,
+}
+
+
+@pytest.mark.parametrize("env_id", ["hrl2e/AntMazeHRL2E-v0", "hrl2e/AntPush-v0"])
+def test_paper_tasks_use_the_authors_protocol_with_shared_settings(env_id):
+    entries = {algo: zoo.load_config(zoo.config_path(algo))[env_id] for algo in zoo.ALGORITHMS}
+    for algo, entry in entries.items():
+        for key, value in AUTHORS_SHARED.items():
+            assert entry[key] == pytest.approx(value), (algo, key)
+        assert entry["env_kwargs"] == {"terminate_on_success": False}
+        assert "is_success" in entry["monitor_kwargs"]
     for algo in ("hrl2e", "hiro"):
-        config = zoo.load_config(zoo.config_path(algo))
-        for env_id in ("hrl2e/AntMaze-v0", "hrl2e/AntPush-v0"):
-            assert config[env_id]["n_timesteps"] == 1e6
-            assert "is_success" in config[env_id]["monitor_kwargs"]
-    assert zoo.load_config(zoo.config_path("hrl2e"))["hrl2e/AntMaze-v0"]["n_low_level_policies"] == 3
+        entry = entries[algo]
+        assert entry["warmup_goal_distribution"] == "normal"
+        assert entry["low_level_done_threshold"] == 1.5 and entry["high_level_done_on_success"] is True
+    hrl2e = entries["hrl2e"]
+    assert hrl2e["n_low_level_policies"] == 3 and entries["hiro"]["n_low_level_policies"] == 1
+    assert (hrl2e["gate_epsilon"], hrl2e["gate_learning_starts"], hrl2e["gate_train_freq"]) == (0.5, 10_000, 30)
+    assert hrl2e["gate_learning_rate"] == pytest.approx(1e-4) and hrl2e["gate_input"] == "position"
+
+
+def test_hiro_maze_entries_keep_the_paper_budget():
+    for algo in ("hrl2e", "hiro"):
+        entry = zoo.load_config(zoo.config_path(algo))["hrl2e/AntMaze-v0"]
+        assert entry["n_timesteps"] == 1e6 and "is_success" in entry["monitor_kwargs"]
 
 
 def test_yaml_key_typo_names_the_key_and_the_accepted_ones(tmp_path):

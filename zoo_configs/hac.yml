@@ -23,9 +23,22 @@ hrl2e/AntMaze-v0: &hiro_ant
   env_wrapper: sb3_hrl2e.common.wrappers.GoalConditionedAntWrapper
   monitor_kwargs: "dict(info_keywords=('is_success',))"
 
-# HIRO's AntPush (target (0, 19), 1000-step training episodes)
-hrl2e/AntPush-v0:
+# The HRL2E paper's experiment on the authors' AntMaze: hrl2e.yml's shared settings. The top level's
+# Q bound (high_level_q_bound) is left to its default, derived from the horizon: 1500 / c = 150
+# top-level actions give -(1 - 0.99^150) / 0.01 = -77.9.
+hrl2e/AntMazeHRL2E-v0: &authors
   <<: *hiro_ant
+  n_timesteps: !!float 1.1e6
+  buffer_size: 300000
+  learning_starts: 100000
+  high_level_exploration_noise: 0.3
+  low_level_exploration_noise: 0.03333333333333333
+  policy_delay: 1
+  env_kwargs: {terminate_on_success: false}
+
+# HIRO's AntPush with the same shared settings
+hrl2e/AntPush-v0:
+  <<: *authors
 
 # gymnasium-robotics mazes: the end goal is the episode's desired goal; success within 0.45
 AntMaze_UMaze-v5: &robotics_maze

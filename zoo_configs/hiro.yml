@@ -1,7 +1,10 @@
 # HIRO hyperparameters in rl-baselines3-zoo's format, keyed by gymnasium env id ("default" for any
 # other id). Every key is a HIRO (HRL2E) constructor argument or one the zoo consumes itself
 # (n_timesteps, env_wrapper, env_kwargs, monitor_kwargs, ...); tests/test_zoo.py builds a model
-# from each entry. Paper: Sec. V-A of the HRL2E paper, REFERENCE.md for the HIRO settings.
+# from each entry. Sources: HRL2E paper Sec. V-A (Qin, Wang, Chen, IJCNN 2022); HIRO's settings
+# (Nachum et al. 2018, App. C); the HRL2E authors' code (github qin-you/HRL2E at 8bc8424) for the
+# paper's tasks, whose shared settings are hrl2e.yml's ("in different methods, we keep the shared
+# parameter settings consistent", Sec. V-A).
 
 # HIRO's AntMaze (target (0, 16), 1500-step training episodes)
 hrl2e/AntMaze-v0: &hiro_ant
@@ -23,9 +26,23 @@ hrl2e/AntMaze-v0: &hiro_ant
   env_wrapper: sb3_hrl2e.common.wrappers.GoalConditionedAntWrapper
   monitor_kwargs: "dict(info_keywords=('is_success',))"
 
-# HIRO's AntPush (target (0, 19), 1000-step training episodes)
-hrl2e/AntPush-v0:
+# The HRL2E paper's experiment on the authors' AntMaze: hrl2e.yml's shared settings, K = 1, no Gates
+hrl2e/AntMazeHRL2E-v0: &authors
   <<: *hiro_ant
+  n_timesteps: !!float 1.1e6
+  buffer_size: 300000
+  learning_starts: 100000
+  warmup_goal_distribution: normal
+  high_level_exploration_noise: 0.3
+  low_level_exploration_noise: 0.03333333333333333
+  policy_delay: 1
+  low_level_done_threshold: 1.5
+  high_level_done_on_success: true
+  env_kwargs: {terminate_on_success: false}
+
+# HIRO's AntPush with the same shared settings
+hrl2e/AntPush-v0:
+  <<: *authors
 
 # gymnasium-robotics mazes: Dict observations go through the goal-conditioned wrapper; their info
 # has "success" (the wrapper adds "is_success" outside the zoo's Monitor, which the EvalCallback reads)

@@ -1,7 +1,9 @@
 # HRL2E hyperparameters in rl-baselines3-zoo's format, keyed by gymnasium env id ("default" for any
 # other id). Every key is an HRL2E constructor argument or one the zoo consumes itself
 # (n_timesteps, env_wrapper, env_kwargs, monitor_kwargs, ...); tests/test_zoo.py builds a model
-# from each entry. Paper: Sec. V-A of the HRL2E paper, REFERENCE.md for the HIRO settings.
+# from each entry. Sources: HRL2E paper Sec. V-A (Qin, Wang, Chen, IJCNN 2022); HIRO's settings
+# (Nachum et al. 2018, App. C); the HRL2E authors' code (github qin-you/HRL2E at 8bc8424,
+# train_param_hiro.csv, hiro.py, ensemble.py) for the paper's tasks.
 
 # HIRO's AntMaze (target (0, 16), 1500-step training episodes)
 hrl2e/AntMaze-v0: &hiro_ant
@@ -26,9 +28,30 @@ hrl2e/AntMaze-v0: &hiro_ant
   env_wrapper: sb3_hrl2e.common.wrappers.GoalConditionedAntWrapper
   monitor_kwargs: "dict(info_keywords=('is_success',))"
 
-# HIRO's AntPush (target (0, 19), 1000-step training episodes)
-hrl2e/AntPush-v0:
+# The HRL2E paper's experiment (Fig. 3) with the authors' protocol: their AntMaze, train_param_hiro.csv
+# row 3 and hiro.py/ensemble.py at 8bc8424 ("gate0.5", the last commit with K = 3 and gates).
+# Evaluation: 20 episodes every 1e4 steps with the "hrl2e" protocol (sb3_hrl2e.train's default here).
+hrl2e/AntMazeHRL2E-v0: &authors
   <<: *hiro_ant
+  n_timesteps: !!float 1.1e6          # 1e5 random steps + the paper's 1e6
+  buffer_size: 300000                 # ExperienceBufferLow(max_timestep / 10)
+  learning_starts: 100000             # start_timestep: uniformly random actions
+  warmup_goal_distribution: normal    # random goals N(0, 1) * 10, clipped to +-10
+  high_level_exploration_noise: 0.3   # expl_noise_std_h 3 on the +-10 goal range
+  low_level_exploration_noise: 0.03333333333333333  # expl_noise_std_l 1 on the +-30 actions
+  policy_delay: 1                     # policy_freq 1 on both levels
+  gate_input: position                # Gate(goal_dim + goal_dim): G_k(f(s), g)
+  gate_learning_starts: 10000         # gate_pretrain_threshold, counted from start_timestep
+  gate_epsilon: 0.5                   # en_pick_action(..., epsilon=0.5)
+  gate_train_freq: 30                 # step_update_gate every 3c steps
+  gate_learning_rate: !!float 1e-4    # gate optimizer lr = actor_lr
+  low_level_done_threshold: 1.5       # done_judge_low(goal): ||g_t|| <= 1.5
+  high_level_done_on_success: true    # done_h = success_judge(next_state)
+  env_kwargs: {terminate_on_success: false}  # episodes of episode_len steps, never cut by success
+
+# HIRO's AntPush (target (0, 19), 1000-step episodes) with the authors' protocol (train_param_hiro.csv row 1)
+hrl2e/AntPush-v0:
+  <<: *authors
 
 # gymnasium-robotics mazes: Dict observations go through the goal-conditioned wrapper; their info
 # has "success" (the wrapper adds "is_success" outside the zoo's Monitor, which the EvalCallback reads)

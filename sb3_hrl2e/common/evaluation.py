@@ -1,39 +1,135 @@
-"""Success rate of a hierarchical agent, carrying its hierarchy state through each episode."""
+"""Success rate of a hierarchical agent under a named evaluation protocol.
+
+Three protocols, which give different numbers for the same agent:
+
+- ``"hiro"`` (HIRO paper, Nachum et al. 2018, App. C): episodes of 500 steps that do not end on
+  success; an episode counts if the ant is within 5 of the target at its *last* step.
+- ``"hrl2e"`` (HRL2E paper, Sec. V-A; the default): episodes of the task's training horizon (1500
+  for the mazes, 1000 for AntPush); an episode counts if the ant is within 5 of the target at *any*
+  step (it ends there). The paper evaluates 20 episodes every 1e4 steps.
+- ``"authors-replan"`` (the HRL2E authors' ``evaluate()``, github qin-you/HRL2E ``hiro.py`` at
+  8bc8424, lines ~429-463): as ``"hrl2e"``, but the high level's target actor proposes a new goal
+  at *every* step and the Gates re-pick the member at every step. This is not how the agent acts in
+  training (a goal per c steps, Eq. 5 in between, one member per goal); it exists to compare the two.
+"""
 
 from __future__ import annotations
 
-from typing import Any, NamedTuple
+from typing import Any, NamedTuple, Optional
 
 import gymnasium as gym
 import numpy as np
+import torch as th
+
+
+class EvaluationProtocol(NamedTuple):
+    """``max_episode_steps`` (None: the task's training horizon), ``success_at`` (``"last"`` or
+    ``"any"`` step) and ``replan`` (a new goal and member at every step)."""
+
+    max_episode_steps: Optional[int]
+    success_at: str
+    replan: bool
+
+
+PROTOCOLS: dict[str, EvaluationProtocol] = {
+    "hiro": EvaluationProtocol(max_episode_steps=500, success_at="last", replan=False),
+    "hrl2e": EvaluationProtocol(max_episode_steps=None, success_at="any", replan=False),
+    "authors-replan": EvaluationProtocol(max_episode_steps=None, success_at="any", replan=True),
+}
+DEFAULT_PROTOCOL = "hrl2e"
 
 
 class EvaluationResult(NamedTuple):
-    """``success_rate`` in [0, 1] (``info["is_success"]`` at the episode's last step), ``mean_return``,
-    and the per-episode ``successes`` and ``returns``."""
+    """``success_rate`` in [0, 1] under the protocol, ``mean_return``, the per-episode
+    ``successes``, ``returns`` and ``lengths``, and the ``protocol`` name."""
 
     success_rate: float
     mean_return: float
     successes: list[bool]
     returns: list[float]
+    lengths: list[int]
+    protocol: str
 
 
-def evaluate_success(model: Any, env: gym.Env, n_episodes: int = 20, seed: int = 0, deterministic: bool = True) -> EvaluationResult:
-    """Play ``n_episodes`` episodes (seeds ``seed, seed + 1, ...``) with ``model.predict``.
+def get_protocol(name: str) -> EvaluationProtocol:
+    """The protocol called ``name``; ``ValueError`` naming the accepted ones otherwise."""
+    if name not in PROTOCOLS:
+        raise ValueError(f"unknown evaluation protocol {name!r}: expected one of {sorted(PROTOCOLS)}")
+    return PROTOCOLS[name]
+
+
+def protocol_env_kwargs(env_id: str, protocol: str) -> dict[str, Any]:
+    """``gymnasium.make`` keyword arguments that set ``env_id`` up for ``protocol``: the horizon, and
+    on our tasks (:data:`envs.ENV_IDS`) whether success ends the episode."""
+    import envs
+
+    spec = get_protocol(protocol)
+    kwargs: dict[str, Any] = {}
+    if spec.max_episode_steps is not None:
+        kwargs["max_episode_steps"] = spec.max_episode_steps
+    if env_id in envs.ENV_IDS.values():
+        kwargs["terminate_on_success"] = spec.success_at == "any"
+    return kwargs
+
+
+def make_evaluation_env(env: str, protocol: str = DEFAULT_PROTOCOL, **make_kwargs: Any) -> gym.Env:
+    """The goal-conditioned env ``protocol`` evaluates on (``make_kwargs``, e.g. ``render_mode``,
+    go to ``gymnasium.make`` and win over the protocol's)."""
+    import envs
+    from sb3_hrl2e.common.wrappers import make_goal_conditioned_env
+
+    env_id = envs.resolve_env_id(env)
+    return make_goal_conditioned_env(env_id, **{**protocol_env_kwargs(env_id, protocol), **make_kwargs})
+
+
+def _replan_predict(model: Any, obs: np.ndarray) -> np.ndarray:
+    """The authors' per-step action (``HRL2EPolicy.replan_action``) in the action space's units."""
+    policy = model.policy
+    if not hasattr(policy, "replan_action"):
+        raise ValueError(f"the 'authors-replan' protocol needs an HRL2E or HIRO agent, got {type(model).__name__}")
+    policy.set_training_mode(False)
+    obs_tensor, _ = policy.obs_to_tensor(obs)
+    with th.no_grad():
+        action = policy.replan_action(obs_tensor).cpu().numpy()
+    return policy.unscale_action(action)
+
+
+def evaluate_success(
+    model: Any,
+    env: gym.Env,
+    n_episodes: int = 20,
+    seed: int = 0,
+    deterministic: bool = True,
+    protocol: str = DEFAULT_PROTOCOL,
+) -> EvaluationResult:
+    """Play ``n_episodes`` episodes (seeds ``seed, seed + 1, ...``) and score them under ``protocol``.
+
+    The episode horizon is ``env``'s own: build it with :func:`make_evaluation_env` (same
+    ``protocol``) to get the protocol's. With ``success_at="any"`` an episode stops at its first
+    success; with ``"last"`` it runs to its end and counts ``info["is_success"]`` there.
 
     :param model: anything with SB3's ``predict(obs, state, episode_start, deterministic)``
+        (and an ``HRL2EPolicy`` for ``"authors-replan"``)
     :param env: a (non-vectorized) gymnasium env with the model's observation space
     """
-    successes, returns = [], []
+    spec = get_protocol(protocol)
+    successes, returns, lengths = [], [], []
     for episode in range(n_episodes):
         obs, _ = env.reset(seed=seed + episode)
-        state, start, done, total, info = None, np.ones(1, dtype=bool), False, 0.0, {}
-        while not done:
-            action, state = model.predict(obs[None], state=state, episode_start=start, deterministic=deterministic)
+        state, start, total, length, success = None, np.ones(1, dtype=bool), 0.0, 0, False
+        while True:
+            if spec.replan:
+                action = _replan_predict(model, obs[None])
+            else:
+                action, state = model.predict(obs[None], state=state, episode_start=start, deterministic=deterministic)
             start = np.zeros(1, dtype=bool)
             obs, reward, terminated, truncated, info = env.step(action[0])
             total += float(reward)
-            done = terminated or truncated
-        successes.append(bool(info.get("is_success", False)))
+            length += 1
+            success = bool(info.get("is_success", False))
+            if terminated or truncated or (success and spec.success_at == "any"):
+                break
+        successes.append(success)
         returns.append(total)
-    return EvaluationResult(float(np.mean(successes)), float(np.mean(returns)), successes, returns)
+        lengths.append(length)
+    return EvaluationResult(float(np.mean(successes)), float(np.mean(returns)), successes, returns, lengths, protocol)

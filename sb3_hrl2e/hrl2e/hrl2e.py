@@ -29,6 +29,7 @@ from sb3_hrl2e.hrl2e.policies import HierarchyState, HRL2EPolicy
 SelfHRL2E = TypeVar("SelfHRL2E", bound="HRL2E")
 
 ENSEMBLE_TARGETS = ("member_action", "own_action")
+WARMUP_GOAL_DISTRIBUTIONS = ("uniform", "normal")
 
 
 class HRL2E(HierarchicalAlgorithm):
@@ -56,8 +57,20 @@ class HRL2E(HierarchicalAlgorithm):
     - The low-level transition stored at a segment boundary has next goal ``h(s, g, s')`` (Eq. 5),
       not the new high-level goal: each goal is its own c-step task (Eq. 9).
     - Low-level ``done`` is the environment's termination; ``low_level_done_threshold=1.5`` adds
-      the authors' "goal reached when ||g'|| <= 1.5".
+      the authors' ``done_judge_low``: done when the goal *before* the step has ``||g_t|| <= 1.5``.
+    - High-level ``done`` is the environment's termination; ``high_level_done_on_success=True`` is
+      the authors' ``done_h``: a segment that ends in a success state is terminal for the high
+      level's target even when the episode goes on.
     - TD3's delayed policy update (``policy_delay=2``) on both levels; the authors' code used 1.
+    - Warm-up (``learning_starts`` steps, not in Algorithm 1): uniform actions and goals drawn
+      uniformly from the goal range (``warmup_goal_distribution="uniform"``) or, as the authors,
+      ``N(0, 1) * bound`` clipped to the range (``"normal"``).
+    - Gates (Eq. 13-15): for ``gate_learning_starts`` steps after the warm-up each goal gets a
+      uniformly random member and the Gates are not trained (authors' code: 1e4 steps); after it,
+      a random member with probability ``gate_epsilon`` (authors: 0.5) else the argmax. Gate
+      samples (line 12) are stored only for segments after the warm-up, whose actions came from the
+      member (authors' code); the Gates are trained every ``gate_train_freq`` updates (paper,
+      Algorithm 1 line 26: every update, lr 1e-3; authors: every 3c steps, lr 1e-4).
     - Exploration noise is Gaussian and the noisy goal/action is clamped to its range (HIRO/HRL2E
       code); Algorithm 1's ``clip(N(0, sigma), -d, d)`` on the goal noise is not applied.
 
@@ -92,11 +105,18 @@ class HRL2E(HierarchicalAlgorithm):
     :param n_correction_candidates: candidates of the off-policy correction (Eq. 10/11)
     :param correction_policy_index: the fixed member u of Eq. 11
     :param gate_input: ``"state"`` (paper, G_k(s, g)) or ``"position"`` (authors' code, G_k(f(s), g))
-    :param gate_learning_starts: steps of random member choice before the Gates' argmax (authors: 1e4)
-    :param gate_epsilon: after the warm-up, probability of a random member instead of the argmax
+    :param gate_learning_starts: steps after ``learning_starts`` of random member choice, before the
+        Gates are trained and used (authors: 1e4)
+    :param gate_epsilon: after the Gates' warm-up, probability of a random member instead of the argmax
+    :param gate_train_freq: low-level updates per Gates update (paper: 1; authors: 3c = 30)
+    :param warmup_goal_distribution: goals of the ``learning_starts`` warm-up, ``"uniform"`` over the
+        goal range or ``"normal"`` (authors: ``N(0, 1) * bound``, clipped)
     :param ensemble_target: reading of Eq. 12, ``"member_action"`` or ``"own_action"`` (see above)
     :param shared_minibatch: one mini-batch for all members instead of one each
-    :param low_level_done_threshold: end the low-level episode when ``||g'|| <=`` this (None: never)
+    :param low_level_done_threshold: low-level ``done`` when the goal before the step has
+        ``||g_t|| <=`` this (authors: 1.5; None: never)
+    :param high_level_done_on_success: a segment ending in a success state is terminal for the high
+        level (authors' code), even if the episode continues
     :param policy_kwargs: extra arguments of the policy (``net_arch``, ``optimizer_class``, ...)
     :param stats_window_size: episodes averaged in the rollout logs
     :param tensorboard_log: TensorBoard log folder
@@ -141,9 +161,12 @@ class HRL2E(HierarchicalAlgorithm):
         gate_input: str = "state",
         gate_learning_starts: int = 10_000,
         gate_epsilon: float = 0.0,
+        gate_train_freq: int = 1,
+        warmup_goal_distribution: str = "uniform",
         ensemble_target: str = "member_action",
         shared_minibatch: bool = False,
         low_level_done_threshold: Optional[float] = None,
+        high_level_done_on_success: bool = False,
         policy_kwargs: Optional[dict[str, Any]] = None,
         stats_window_size: int = 100,
         tensorboard_log: Optional[str] = None,
@@ -160,6 +183,8 @@ class HRL2E(HierarchicalAlgorithm):
             ensemble_target=ensemble_target,
             n_correction_candidates=n_correction_candidates,
             gate_epsilon=gate_epsilon,
+            gate_train_freq=gate_train_freq,
+            warmup_goal_distribution=warmup_goal_distribution,
         )
         super().__init__(
             policy,
@@ -195,9 +220,12 @@ class HRL2E(HierarchicalAlgorithm):
         self.gate_input = gate_input
         self.gate_learning_starts = gate_learning_starts
         self.gate_epsilon = gate_epsilon
+        self.gate_train_freq = gate_train_freq
+        self.warmup_goal_distribution = warmup_goal_distribution
         self.ensemble_target = ensemble_target
         self.shared_minibatch = shared_minibatch
         self.low_level_done_threshold = low_level_done_threshold
+        self.high_level_done_on_success = high_level_done_on_success
         if _init_setup_model:
             self._setup_model()
 
@@ -210,10 +238,14 @@ class HRL2E(HierarchicalAlgorithm):
         ensemble_target: str,
         n_correction_candidates: int,
         gate_epsilon: float,
+        gate_train_freq: int,
+        warmup_goal_distribution: str,
     ) -> None:
         """Reject bad HRL2E hyperparameters before anything is built, naming what is accepted
         (the shared TD3 settings are checked by ``HierarchicalAlgorithm``)."""
-        check_positive_integers(n_low_level_policies=n_low_level_policies, c=c, gate_batch_size=gate_batch_size)
+        check_positive_integers(
+            n_low_level_policies=n_low_level_policies, c=c, gate_batch_size=gate_batch_size, gate_train_freq=gate_train_freq
+        )
         if not 0 <= correction_policy_index < n_low_level_policies:
             raise ValueError(
                 f"correction_policy_index must be in [0, n_low_level_policies - 1] = [0, {n_low_level_policies - 1}], "
@@ -224,6 +256,10 @@ class HRL2E(HierarchicalAlgorithm):
         if n_correction_candidates < 2:
             raise ValueError(f"n_correction_candidates must be >= 2, got {n_correction_candidates}")
         check_non_negative_numbers(gate_epsilon=gate_epsilon)
+        if warmup_goal_distribution not in WARMUP_GOAL_DISTRIBUTIONS:
+            raise ValueError(
+                f"warmup_goal_distribution must be one of {WARMUP_GOAL_DISTRIBUTIONS}, got {warmup_goal_distribution!r}"
+            )
 
     def _setup_model(self) -> None:
         self._setup_lr_schedule()
@@ -285,16 +321,23 @@ class HRL2E(HierarchicalAlgorithm):
                 goal_noise=self.high_level_exploration_noise,
                 action_noise=self.low_level_exploration_noise,
                 random_goal=warmup,
+                random_goal_distribution=self.warmup_goal_distribution,
                 random_action=warmup,
-                member_epsilon=1.0 if self.num_timesteps < self.gate_learning_starts else self.gate_epsilon,
+                member_epsilon=self.gate_epsilon if self._gates_in_use else 1.0,
             )
         if starts:
-            self._begin_segment(self._last_obs[0])
+            self._begin_segment(self._last_obs[0], warmup)
         return self.policy.unscale_action(buffer_action), buffer_action
 
-    def _begin_segment(self, obs: np.ndarray) -> None:
+    @property
+    def _gates_in_use(self) -> bool:
+        """Whether the Gates' warm-up (``gate_learning_starts`` steps after ``learning_starts``) is over."""
+        return self.num_timesteps >= self.learning_starts + self.gate_learning_starts
+
+    def _begin_segment(self, obs: np.ndarray, warmup: bool) -> None:
         """Remember what the new high-level transition starts from (Algorithm 1, line 3)."""
         self._new_segment()
+        self._segment_in_warmup = warmup
         self._segment_obs = obs.copy()
         self._segment_goal = self._hierarchy_state.goal[0].copy()
         self._segment_member = int(self._hierarchy_state.member[0])
@@ -326,7 +369,7 @@ class HRL2E(HierarchicalAlgorithm):
         next_goal = goal_transition(position, goal, next_position)  # Eq. 5
         low_done = np.array([terminated])
         if self.low_level_done_threshold is not None:
-            low_done |= np.linalg.norm(next_goal, axis=-1) <= self.low_level_done_threshold
+            low_done |= np.linalg.norm(goal, axis=-1) <= self.low_level_done_threshold  # authors' done_judge_low(g_t)
         replay_buffer.add(
             np.concatenate([state, goal], axis=-1),
             np.concatenate([next_state, next_goal], axis=-1),
@@ -341,7 +384,8 @@ class HRL2E(HierarchicalAlgorithm):
         self._segment_reward += float(reward[0])
         self._segment_intrinsic_return += float(low_reward[0])
         if dones[0] or self._segment_length == self.c:
-            self._end_segment(next_obs[0], terminated)
+            success = self.high_level_done_on_success and bool(infos[0].get("is_success", False))
+            self._end_segment(next_obs[0], terminated or success)
         if dones[0]:
             self._hierarchy_state = self._hierarchy_state._replace(steps_left=np.zeros(1, dtype=np.int64))
         self._last_obs = new_obs
@@ -360,7 +404,7 @@ class HRL2E(HierarchicalAlgorithm):
             self._segment_actions,
             self._segment_length,
         )
-        if self.policy.gates is not None:
+        if self.policy.gates is not None and not self._segment_in_warmup:
             start = self._segment_states[0]
             final = self._segment_states[self._segment_length]
             score = gate_score(start[self.goal_indices], self._segment_goal, final[self.goal_indices])  # Eq. 14
@@ -390,7 +434,7 @@ class HRL2E(HierarchicalAlgorithm):
             self._n_updates += 1
             for key, value in self._train_low_level(batch_size).items():
                 logs.setdefault(key, []).append(value)
-            if self.policy.gates is not None:
+            if self.policy.gates is not None and self._gates_in_use and self._n_updates % self.gate_train_freq == 0:
                 logs.setdefault("train/gates/loss", []).append(self._train_gates())
             if self._n_updates % self.c == 0 and self.high_level_replay_buffer.size() >= batch_size:
                 for key, value in self._train_high_level(batch_size).items():
@@ -553,6 +597,7 @@ class HRL2E(HierarchicalAlgorithm):
             "_segment_obs",
             "_segment_goal",
             "_segment_member",
+            "_segment_in_warmup",
             "_segment_states",
             "_segment_actions",
             "_segment_reward",

@@ -199,6 +199,7 @@ class HRL2EPolicy(BasePolicy):
         goal_noise: float = 0.0,
         action_noise: float = 0.0,
         random_goal: bool = False,
+        random_goal_distribution: str = "uniform",
         random_action: bool = False,
         member_epsilon: float = 0.0,
     ) -> tuple[np.ndarray, HierarchyState]:
@@ -213,7 +214,9 @@ class HRL2EPolicy(BasePolicy):
         :param episode_start: (n,) bool, True where an episode starts (forces a new goal)
         :param goal_noise: std of the Gaussian exploration noise on the normalised goal
         :param action_noise: std of the Gaussian exploration noise on the normalised action
-        :param random_goal: draw new goals uniformly from the goal range (warm-up)
+        :param random_goal: draw new goals at random (warm-up)
+        :param random_goal_distribution: ``"uniform"`` over the goal range, or ``"normal"``:
+            ``N(0, 1)`` per normalised dimension, clipped to [-1, 1] (the authors' warm-up goals)
         :param random_action: draw actions uniformly (warm-up)
         :param member_epsilon: probability of a uniformly random member instead of the Gates' argmax
         :return: normalised actions (n, A) and the new ``HierarchyState``
@@ -237,7 +240,9 @@ class HRL2EPolicy(BasePolicy):
         if episode_start is not None:
             new = new | th.as_tensor(episode_start, dtype=th.bool, device=device).view(n)
         if bool(new.any()):
-            if random_goal:
+            if random_goal and random_goal_distribution == "normal":
+                new_goal = th.randn(n, len(self.goal_indices), device=device).clamp(-1, 1)
+            elif random_goal:
                 new_goal = 2 * th.rand(n, len(self.goal_indices), device=device) - 1
             else:
                 new_goal = self.high_level_actor(obs)[0]
@@ -260,6 +265,21 @@ class HRL2EPolicy(BasePolicy):
             goal.cpu().numpy(), position.cpu().numpy(), member.cpu().numpy(), (steps_left - 1).cpu().numpy()
         )
         return action.cpu().numpy(), new_state
+
+    def replan_action(self, obs: th.Tensor) -> th.Tensor:
+        """The HRL2E authors' evaluation policy (``evaluate()`` in their ``hiro.py`` at 8bc8424): a new
+        goal from the high level's *target* actor at every step, the Gates' argmax member for it,
+        and that member's action; no goal transition, no hierarchy state.
+
+        :param obs: (n, O) high-level observations
+        :return: normalised actions (n, A)
+        """
+        obs = obs.float()
+        s = obs[:, : self.state_dim]
+        goal = self.high_level_actor_target(obs)[0] * self.goal_scale
+        member = self.select_member(s, goal)  # Eq. 13
+        every = self.low_level_actor(th.cat([s, goal], dim=-1))  # (K, n, A)
+        return every[member, th.arange(obs.shape[0], device=obs.device)]
 
     def predict(
         self,

@@ -1,0 +1,105 @@
+"""The three evaluation protocols (hiro, hrl2e, authors-replan) on scripted episodes where they disagree."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch as th
+
+from sb3_hrl2e import HRL2E
+from sb3_hrl2e.common.evaluation import PROTOCOLS, evaluate_success, make_evaluation_env
+from tests.toy_env import PointEnv
+
+
+class SuccessAtStepThree(gym.Env):
+    """obs (t,); 10-step episodes that never end on success; success only at step 3, and only for a
+    positive action. An agent passing by the target at step 3 and leaving it."""
+
+    observation_space = gym.spaces.Box(-np.inf, np.inf, (1,), np.float32)
+    action_space = gym.spaces.Box(-1.0, 1.0, (1,), np.float32)
+
+    def reset(self, seed=None, options=None):
+        super().reset(seed=seed)
+        self.t = 0
+        return np.zeros(1, np.float32), {}
+
+    def step(self, action):
+        self.t += 1
+        success = self.t == 3 and float(action[0]) > 0
+        return np.array([self.t], np.float32), -1.0, False, self.t >= 10, {"is_success": success}
+
+
+class ScriptedAgent:
+    """``predict`` always acts +1 (the trained hierarchy passes by the target); the per-step replanning
+    policy always acts -1 (it never gets there)."""
+
+    class policy:  # noqa: N801 - stands in for HRL2EPolicy
+        @staticmethod
+        def set_training_mode(mode):
+            pass
+
+        @staticmethod
+        def obs_to_tensor(obs):
+            return th.as_tensor(obs), True
+
+        @staticmethod
+        def replan_action(obs):
+            return -th.ones(obs.shape[0], 1)
+
+        @staticmethod
+        def unscale_action(action):
+            return action
+
+    def predict(self, obs, state=None, episode_start=None, deterministic=True):
+        return np.ones((1, 1), np.float32), state
+
+
+@pytest.mark.parametrize(
+    "protocol,success,length",
+    [("hiro", False, 10), ("hrl2e", True, 3), ("authors-replan", False, 10)],
+)
+def test_protocols_disagree_on_a_scripted_episode(protocol, success, length):
+    result = evaluate_success(ScriptedAgent(), SuccessAtStepThree(), n_episodes=2, protocol=protocol)
+    assert result.successes == [success, success] and result.lengths == [length, length]
+    assert result.success_rate == float(success) and result.protocol == protocol
+    assert result.mean_return == -length
+
+
+def test_unknown_protocol_names_the_accepted_ones():
+    with pytest.raises(ValueError, match=r"unknown evaluation protocol 'paper': expected one of \['authors-replan', 'hiro', 'hrl2e'\]"):
+        evaluate_success(ScriptedAgent(), SuccessAtStepThree(), protocol="paper")
+
+
+@pytest.mark.parametrize(
+    "env_id,protocol,horizon,terminates",
+    [
+        ("AntMaze", "hiro", 500, False),
+        ("AntMazeHRL2E", "hrl2e", 1500, True),
+        ("AntPush", "hrl2e", 1000, True),
+        ("AntPush", "authors-replan", 1000, True),
+    ],
+)
+def test_evaluation_env_follows_the_protocol(env_id, protocol, horizon, terminates):
+    env = make_evaluation_env(env_id, protocol)
+    assert env.spec.max_episode_steps == horizon
+    assert env.unwrapped.terminate_on_success is terminates
+    assert set(PROTOCOLS) == {"hiro", "hrl2e", "authors-replan"}
+
+
+def test_replan_action_is_target_goal_gate_argmax_member_action():
+    model = HRL2E(PointEnv(), n_low_level_policies=3, gate_input="position", policy_kwargs=dict(net_arch=[16]), seed=0)
+    policy = model.policy
+    obs = th.randn(5, 3)
+    with th.no_grad():
+        actions = policy.replan_action(obs)
+        goal = policy.high_level_actor_target(obs)[0] * policy.goal_scale
+        scores = policy.gates(th.cat([obs[:, :2], goal], dim=-1))[..., 0]  # (K, n), Eq. 13
+        expected = [policy.low_level_actor(th.cat([obs[i : i + 1], goal[i : i + 1]], dim=-1))[int(scores[:, i].argmax()), 0] for i in range(5)]
+    th.testing.assert_close(actions, th.stack(expected))
+
+
+def test_authors_replan_needs_an_hrl2e_policy():
+    class Flat:
+        policy = object()
+
+    with pytest.raises(ValueError, match="'authors-replan' protocol needs an HRL2E or HIRO agent"):
+        evaluate_success(Flat(), SuccessAtStepThree(), n_episodes=1, protocol="authors-replan")
