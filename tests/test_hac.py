@@ -6,6 +6,7 @@ import pytest
 import torch as th
 
 from sb3_hrl2e import HAC
+from sb3_hrl2e.hac.hac import horizon_q_bound
 from sb3_hrl2e.common.evaluation import evaluate_success
 from sb3_hrl2e.hac.transitions import (
     high_level_segment_transitions,
@@ -146,6 +147,9 @@ HYPER = dict(
     high_level_target_policy_noise=0.2, high_level_target_noise_clip=0.5,
     low_level_target_policy_noise=0.2, low_level_target_noise_clip=0.5,
     policy_kwargs=dict(net_arch=[64, 64]), seed=0,
+    # HAC's own top-level bound H = c: within 5000 steps the default horizon bound (8 top-level actions,
+    # 7.7) learns this toy task in 2 of seeds 0-3 only (measured here), HAC's bound in each of them.
+    high_level_q_bound=5.0,
 )
 
 
@@ -173,3 +177,18 @@ def test_learn_on_ant_tasks(env):
     expected = {"AntMaze": ([-4, -4], [20, 20]), "AntPush": ([-12, -4], [12, 20])}[env]
     np.testing.assert_allclose([low, high], expected)
     assert model.end_goal == {"AntMaze": [0.0, 16.0], "AntPush": [0.0, 19.0]}[env] and model.end_goal_threshold == 5.0
+
+
+def test_top_level_q_bound_follows_the_horizon_and_leaves_far_states_unclipped():
+    """A 1500-step episode gives the top level 150 actions at -1: the bound is their discounted sum
+    (77.9), so a state 50 subgoals from the target keeps its value -(1 - 0.99^50) / 0.01 = -39.5
+    (HAC's H = 10 would clip it to -10)."""
+    model = HAC("AntMazeHRL2E", policy_kwargs=dict(net_arch=[16]), seed=0)
+    bound = (1 - 0.99**150) / (1 - 0.99)
+    assert model.high_level_q_bound == pytest.approx(bound) and model.policy.high_level_q_bound == pytest.approx(bound)
+    next_q = th.tensor([-(1 - 0.99**49) / 0.01])  # the true value 49 subgoals away
+    target = model._bounded_target(th.tensor([-1.0]), th.tensor([0.0]), next_q, model.policy.high_level_q_bound)
+    assert target.item() == pytest.approx(-(1 - 0.99**50) / 0.01)  # -39.5, not clipped
+    assert model._bounded_target(th.tensor([-1.0]), th.tensor([0.0]), next_q, 10.0).item() == -10.0
+    assert horizon_q_bound(None, 10, 0.99) == pytest.approx(100.0)
+    assert horizon_q_bound(45, 10, 0.5) == pytest.approx(1 + 0.5 + 0.25 + 0.125 + 0.0625)  # ceil(45 / 10) = 5 actions

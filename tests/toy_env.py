@@ -10,7 +10,8 @@ class PointEnv(gym.Env):
     Starts uniformly within ``start_noise`` of the origin.
 
     Reward ``-||(x, y) - target||``; success within 0.5 of the target ends the episode. The
-    unwrapped env exposes ``goal_indices`` and ``subgoal_bound`` like the HIRO tasks.
+    unwrapped env exposes ``goal_indices`` and ``subgoal_bound`` like the HIRO tasks, and its
+    ``spec`` gives ``max_episode_steps`` like a registered env.
     """
 
     goal_indices = (0, 1)
@@ -21,6 +22,7 @@ class PointEnv(gym.Env):
         self.action_space = gym.spaces.Box(-1.0, 1.0, (2,), np.float32)
         self.target = np.asarray(target, dtype=np.float32)
         self.max_episode_steps = max_episode_steps
+        self.spec = gym.envs.registration.EnvSpec("PointEnv-v0", max_episode_steps=max_episode_steps)
         self.start_noise = start_noise
 
     def _obs(self):

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 from collections import deque
 from typing import Any, ClassVar, Optional, Sequence, TypeVar, Union
 
@@ -70,6 +72,15 @@ def default_end_goal_threshold(unwrapped: Any, goal_threshold: float) -> float:
     return float(goal_threshold)
 
 
+def horizon_q_bound(max_episode_steps: Optional[int], c: int, gamma: float) -> float:
+    """The most a top level with reward -1 per action can lose in an episode: ``sum_{i<n} gamma^i``
+    over its ``n = ceil(max_episode_steps / c)`` actions, or ``1 / (1 - gamma)`` without a time limit."""
+    if not max_episode_steps:
+        return 1.0 / (1.0 - gamma)
+    n = math.ceil(max_episode_steps / c)
+    return float(n) if gamma == 1 else (1.0 - gamma**n) / (1.0 - gamma)
+
+
 class HAC(HierarchicalAlgorithm):
     """HAC with two levels: a top level proposing ABSOLUTE subgoals in goal space (f(s)
     coordinates) towards the end goal, and a bottom level with at most H = ``c`` attempts per
@@ -96,8 +107,12 @@ class HAC(HierarchicalAlgorithm):
       level stops once a higher level's goal is achieved);
     - TD targets are clipped to [-q_bound, 0] (as HAC's code does) and the critics' outputs are
       squashed into that range by ``-q_bound * sigmoid``;
-    - the top level's Q bound defaults to H as in HAC (whose top level has at most H actions);
-      here an episode can give it more, so ``high_level_q_bound`` can raise it.
+    - the top level's Q bound is set by the episode's horizon, not H: HAC's top level has at most
+      H actions, but here a 1500-step episode gives it 150 at -1 each, and a bound of H = 10 would
+      clip every state more than ~10 subgoals from the target (the ``-H * sigmoid`` output
+      saturates and the actor gets no gradient). The default is the largest discounted cost of an
+      episode, ``(1 - gamma^n) / (1 - gamma)`` with ``n = ceil(max_episode_steps / c)`` top-level
+      actions (``1 / (1 - gamma)`` when the env has no time limit): 77.9 on the 1500-step mazes.
 
     Noise is expressed relative to each space's half-range; the subgoal range's half-width is 12
     on AntMaze (HRL2E's relative goal range: 10), so the high-level defaults are slightly larger in
@@ -118,7 +133,8 @@ class HAC(HierarchicalAlgorithm):
         observation for gymnasium-robotics mazes
     :param subgoal_test_rate: lambda, probability that a subgoal is tested (HAC: 0.3)
     :param n_hindsight_goals: hindsight goals per attempt (bottom) / per episode (top) (HAC code: 3)
-    :param high_level_q_bound: top-level Q values lie in ``[-this, 0]``; None: H
+    :param high_level_q_bound: top-level Q values lie in ``[-this, 0]``; None: from the horizon
+        (see :func:`horizon_q_bound`)
     :param learning_rate: critics' learning rate, both levels (HRL2E: 1e-3); float or schedule
     :param actor_learning_rate: actors' learning rate, both levels (HRL2E: 1e-4)
     :param buffer_size: capacity of each level's replay buffer
@@ -217,7 +233,7 @@ class HAC(HierarchicalAlgorithm):
         self.goal_threshold = goal_threshold
         self.subgoal_test_rate = subgoal_test_rate
         self.n_hindsight_goals = n_hindsight_goals
-        self.high_level_q_bound = float(c) if high_level_q_bound is None else float(high_level_q_bound)
+        self.high_level_q_bound = None if high_level_q_bound is None else float(high_level_q_bound)
         self.end_goal = None if end_goal is None else [float(x) for x in end_goal]
         self.end_goal_threshold = end_goal_threshold
         self.subgoal_range = None if subgoal_range is None else [[float(x) for x in subgoal_range[0]], [float(x) for x in subgoal_range[1]]]
@@ -237,6 +253,9 @@ class HAC(HierarchicalAlgorithm):
             self.end_goal = [float(x) for x in np.ravel(target)]
         if self.end_goal_threshold is None:
             self.end_goal_threshold = default_end_goal_threshold(unwrapped, self.goal_threshold)
+        if self.high_level_q_bound is None:
+            spec = self.env.get_attr("spec")[0]
+            self.high_level_q_bound = horizon_q_bound(spec.max_episode_steps if spec else None, self.c, self.gamma)
         if self.subgoal_range is None:
             low, high = default_subgoal_range(unwrapped, None if self.end_goal is None else np.asarray(self.end_goal), self.goal_bound)
             self.subgoal_range = [[float(x) for x in low], [float(x) for x in high]]
@@ -424,6 +443,11 @@ class HAC(HierarchicalAlgorithm):
         if self._test_penalties:
             self.logger.record("rollout/missed_subgoal_test_rate", float(np.mean(self._test_penalties)))
 
+    def _bounded_target(self, rewards: th.Tensor, dones: th.Tensor, next_q: th.Tensor, q_bound: float) -> th.Tensor:
+        """Sec. 4.2-4.4 target ``r + gamma' Q(s', pi(s'), g)``, ``gamma' = 0`` on reached goals and
+        penalties (``dones``), clipped to ``[-q_bound, 0]`` as in HAC's code; all (B,)."""
+        return (rewards + (1 - dones) * self.gamma * next_q).clamp(-q_bound, 0.0)
+
     def _train_level(self, level: str, batch_size: int) -> dict[str, float]:
         """One TD3 update of the top (``"high"``) or bottom (``"low"``) level on its sparse-reward buffer."""
         policy = self.policy
@@ -443,9 +467,7 @@ class HAC(HierarchicalAlgorithm):
             noise = (th.randn_like(next_actions) * noise_std).clamp(-noise_clip, noise_clip)
             next_actions = (next_actions + noise).clamp(-1, 1)  # TD3 target policy smoothing
             next_q = q(th.cat([data.next_observations, next_actions], dim=-1), target=True).min(dim=0).values  # clipped double Q
-            # Sec. 4.2-4.4 target r + gamma' Q(s', pi(s'), g) with gamma' = 0 on reached goals and penalties;
-            # clipped to [-H, 0] as in HAC's code.
-            target = (rewards + (1 - dones) * self.gamma * next_q).clamp(-q_bound, 0.0)
+            target = self._bounded_target(rewards, dones, next_q, q_bound)
         current_q = q(th.cat([data.observations, data.actions], dim=-1))  # (2, B) in [-H, 0]
         critic_loss = ((current_q - target) ** 2).mean(dim=-1).sum()
         logs = {
