@@ -4,6 +4,10 @@ The zoo's EvalCallback writes ``<folder>/<algo>/<env name>_<run>/evaluations.npz
 ``timesteps`` (E,) and ``successes`` (E, episodes) when the env reports ``info["is_success"]``.
 Each run (one seed) becomes a curve of the per-evaluation success rate; runs are cut to the
 shortest one and drawn as their mean with a +-1 std band.
+
+Two x-axes: environment steps since the start (``after_warmup=False``), or, as the HRL2E paper's
+Fig. 3 (its authors log at ``t - start_timestep``), steps after the run's random warm-up
+(``learning_starts``, read from the run's ``config.yml``), evaluations before it left out.
 """
 
 from __future__ import annotations
@@ -21,8 +25,27 @@ def env_folder_name(env_id: str) -> str:
     return env_id.replace("/", "-")
 
 
-def load_success_curves(folder: str | os.PathLike, algo: str, env_id: str) -> tuple[np.ndarray, np.ndarray]:
-    """``(timesteps (E,), success rates (n_runs, E))`` of every run of ``algo`` on ``env_id``.
+def learning_starts_of(run: str | os.PathLike) -> int:
+    """The ``learning_starts`` of a zoo run folder, from its ``<env name>/config.yml`` (the
+    hyperparameters the zoo used); 0 when the config does not set it.
+
+    :raises FileNotFoundError: when the run has no ``config.yml``
+    """
+    import yaml
+
+    configs = sorted(Path(run).glob("*/config.yml"))
+    if not configs:
+        raise FileNotFoundError(f"{run} has no <env>/config.yml to read learning_starts from")
+    with open(configs[0]) as f:
+        hyperparams = dict(yaml.load(f, Loader=yaml.UnsafeLoader))
+    return int(hyperparams.get("learning_starts", 0))
+
+
+def load_success_curves(
+    folder: str | os.PathLike, algo: str, env_id: str, after_warmup: bool = False
+) -> tuple[np.ndarray, np.ndarray]:
+    """``(timesteps (E,), success rates (n_runs, E))`` of every run of ``algo`` on ``env_id``; with
+    ``after_warmup`` the steps count from each run's ``learning_starts`` (earlier evaluations dropped).
 
     :raises FileNotFoundError: when no run has an ``evaluations.npz``
     :raises ValueError: when a run's log has no ``successes`` (the env reported no ``is_success``)
@@ -36,7 +59,11 @@ def load_success_curves(folder: str | os.PathLike, algo: str, env_id: str) -> tu
         with np.load(path) as data:
             if "successes" not in data or data["successes"].size == 0:
                 raise ValueError(f"{path} has no 'successes': the env must report info['is_success']")
-            curves.append((data["timesteps"], data["successes"].astype(float).mean(axis=1)))
+            steps, rates = data["timesteps"], data["successes"].astype(float).mean(axis=1)
+        if after_warmup:
+            start = learning_starts_of(os.path.dirname(path))
+            steps, rates = steps[steps >= start] - start, rates[steps >= start]
+        curves.append((steps, rates))
     length = min(len(t) for t, _ in curves)
     return curves[0][0][:length], np.stack([s[:length] for _, s in curves])
 
@@ -47,10 +74,12 @@ def plot_success(
     algos: Sequence[str],
     out: str | os.PathLike,
     title: Optional[str] = None,
+    after_warmup: bool = False,
 ):
     """Draw Fig. 3 for ``env_id`` and write ``<out>.png`` and ``<out>.svg`` (``out`` without or with
-    a ``.png``/``.svg`` suffix). Algorithms without logs are skipped with a message; at least one
-    must have some. Returns the matplotlib ``Figure`` (one ``Line2D`` per algorithm on its axes)."""
+    a ``.png``/``.svg`` suffix); ``after_warmup`` puts steps after the random warm-up on the x-axis
+    (the paper's axis). Algorithms without logs are skipped with a message; at least one must have
+    some. Returns the matplotlib ``Figure`` (one ``Line2D`` per algorithm on its axes)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -60,7 +89,7 @@ def plot_success(
     drawn = []
     for algo in algos:
         try:
-            steps, rates = load_success_curves(folder, algo, env_id)
+            steps, rates = load_success_curves(folder, algo, env_id, after_warmup)
         except FileNotFoundError as error:
             print(f"skipping {algo}: {error}")
             continue
@@ -71,7 +100,7 @@ def plot_success(
     if not drawn:
         plt.close(fig)
         raise FileNotFoundError(f"no evaluation logs for any of {list(algos)} on {env_id} under {folder}")
-    ax.set_xlabel("environment steps")
+    ax.set_xlabel("steps after the random warm-up (learning_starts)" if after_warmup else "environment steps")
     ax.set_ylabel("success rate")
     ax.set_ylim(-0.02, 1.02)
     ax.set_title(title or env_id)

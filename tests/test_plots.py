@@ -1,0 +1,48 @@
+"""Fig. 3 on the HRL2E paper's axis: steps after each run's random warm-up."""
+
+from collections import OrderedDict
+
+import numpy as np
+import pytest
+import yaml
+
+from sb3_hrl2e.plots import learning_starts_of, load_success_curves, plot_success
+
+
+def _zoo_run(folder, algo, run_id, learning_starts, rates):
+    """A zoo run folder: evaluations.npz every 1e4 steps and the zoo's config.yml (an OrderedDict dump)."""
+    run = folder / algo / f"hrl2e-AntMazeHRL2E-v0_{run_id}"
+    (run / "hrl2e-AntMazeHRL2E-v0").mkdir(parents=True)
+    timesteps = np.arange(1, len(rates) + 1) * 10_000
+    successes = np.array([[i < round(r * 4) for i in range(4)] for r in rates])
+    np.savez(run / "evaluations.npz", timesteps=timesteps, results=-np.ones((len(rates), 4)), successes=successes)
+    config = OrderedDict([("learning_starts", learning_starts), ("n_timesteps", 1e6)])
+    (run / "hrl2e-AntMazeHRL2E-v0" / "config.yml").write_text(yaml.dump(config))
+    return run
+
+
+def test_steps_after_warmup_drop_the_random_phase(tmp_path):
+    run = _zoo_run(tmp_path, "hrl2e", 1, 20_000, [0.0, 0.0, 0.25, 0.5, 1.0])
+    assert learning_starts_of(run) == 20_000
+    steps, rates = load_success_curves(tmp_path, "hrl2e", "hrl2e/AntMazeHRL2E-v0", after_warmup=True)
+    assert list(steps) == [0, 10_000, 20_000, 30_000]  # evaluations at 20k..50k env steps
+    np.testing.assert_allclose(rates[0], [0.0, 0.25, 0.5, 1.0])
+    steps, _ = load_success_curves(tmp_path, "hrl2e", "hrl2e/AntMazeHRL2E-v0")
+    assert list(steps) == [10_000, 20_000, 30_000, 40_000, 50_000]
+
+
+def test_plot_labels_the_axis_it_draws(tmp_path):
+    _zoo_run(tmp_path, "hiro", 1, 30_000, [0.0, 0.0, 0.0, 0.25, 0.5])
+    fig = plot_success(tmp_path, "hrl2e/AntMazeHRL2E-v0", ["hiro"], tmp_path / "fig", after_warmup=True)
+    ax = fig.axes[0]
+    assert ax.get_xlabel() == "steps after the random warm-up (learning_starts)"
+    np.testing.assert_allclose(ax.get_lines()[0].get_xdata(), [0, 10_000, 20_000])
+    fig = plot_success(tmp_path, "hrl2e/AntMazeHRL2E-v0", ["hiro"], tmp_path / "fig")
+    assert fig.axes[0].get_xlabel() == "environment steps"
+
+
+def test_a_run_without_config_cannot_be_put_on_the_warmup_axis(tmp_path):
+    run = _zoo_run(tmp_path, "hrl2e", 1, 0, [0.0])
+    (run / "hrl2e-AntMazeHRL2E-v0" / "config.yml").unlink()
+    with pytest.raises(FileNotFoundError, match="config.yml to read learning_starts"):
+        load_success_curves(tmp_path, "hrl2e", "hrl2e/AntMazeHRL2E-v0", after_warmup=True)
