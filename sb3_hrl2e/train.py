@@ -18,7 +18,9 @@ Every option of ``python -m rl_zoo3.train`` works (``-i`` to continue, ``-params
   ``hrl2e/AntPush-v0``) evaluation defaults to the HRL2E paper's 20 episodes every 1e4 steps;
 - with ``--save-replay-buffer``, every ``--save-freq`` checkpoint also writes the replay buffers
   to ``replay_buffer.pkl`` in the run folder, so ``-i <run>/rl_model_<n>_steps.zip`` continues a
-  run that was killed with its buffers (the zoo alone saves them only at the end).
+  run that was killed with its buffers (the zoo alone saves them only at the end);
+- ``-i <zip>`` continues the agent's step count (the zoo restarts it at 0, which would replay the
+  random warm-up): ``-n`` is the number of steps added.
 """
 
 from __future__ import annotations
@@ -101,16 +103,17 @@ def main(argv: Optional[Sequence[str]] = None) -> None:
     from sb3_hrl2e import zoo
 
     zoo.register_algorithms()
-    import rl_zoo3.exp_manager
     import rl_zoo3.train
 
-    if "--save-replay-buffer" in new_argv:
-        from sb3_hrl2e.common.callbacks import ResumableCheckpointCallback
+    from sb3_hrl2e.common.resume import ContinuingExperimentManager
 
-        rl_zoo3.exp_manager.CheckpointCallback = ResumableCheckpointCallback  # buffers saved with each checkpoint
-
-    with zoo.zoo_argv("sb3_hrl2e.train", new_argv):
-        rl_zoo3.train.train()
+    zoo_manager = rl_zoo3.train.ExperimentManager
+    rl_zoo3.train.ExperimentManager = ContinuingExperimentManager
+    try:
+        with zoo.zoo_argv("sb3_hrl2e.train", new_argv):
+            rl_zoo3.train.train()
+    finally:
+        rl_zoo3.train.ExperimentManager = zoo_manager
 
 
 if __name__ == "__main__":

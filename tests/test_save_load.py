@@ -33,7 +33,7 @@ def test_replay_buffers_round_trip(tmp_path):
     np.testing.assert_array_equal(other.high_level_replay_buffer.states, model.high_level_replay_buffer.states)
     np.testing.assert_array_equal(other.gate_replay_buffer.scores, model.gate_replay_buffer.scores)
     assert other.high_level_replay_buffer.size() == model.high_level_replay_buffer.size() >= 50
-    assert other.gate_replay_buffer.sizes.sum() == model.high_level_replay_buffer.size()
+    assert other.gate_replay_buffer.sizes.sum() == model.gate_replay_buffer.sizes.sum() > 0
     other.learn(50)
 
 
@@ -43,3 +43,10 @@ def test_replay_buffer_of_another_ensemble_size_is_rejected(tmp_path):
     model.save_replay_buffer(tmp_path / "buffers.pkl")
     with pytest.raises(ValueError, match="saved with n_low_level_policies=3, but this model has n_low_level_policies=1"):
         HIRO(PointEnv(), **SMALL).load_replay_buffer(tmp_path / "buffers.pkl")
+
+
+def test_replay_buffer_of_another_gate_input_is_rejected(tmp_path):
+    model = HRL2E(PointEnv(), **SMALL)
+    model.save_replay_buffer(tmp_path / "buffers.pkl")
+    with pytest.raises(ValueError, match="saved with gate_input='state', but this model has gate_input='position'"):
+        HRL2E(PointEnv(), gate_input="position", **SMALL).load_replay_buffer(tmp_path / "buffers.pkl")

@@ -141,7 +141,7 @@ class CheckedSaveLoadMixin:
         for key in self.replay_buffer_settings:
             expected = getattr(self, key)
             if payload.get(key) != expected:
-                raise ValueError(f"replay buffers in {path} were saved with {key}={payload.get(key)}, but this model has {key}={expected}")
+                raise ValueError(f"replay buffers in {path} were saved with {key}={payload.get(key)!r}, but this model has {key}={expected!r}")
         for key, attr in self.replay_buffer_attributes.items():
             payload[key].device = self.device  # type: ignore[attr-defined]
             setattr(self, attr, payload[key])

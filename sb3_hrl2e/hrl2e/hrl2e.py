@@ -129,7 +129,7 @@ class HRL2E(HierarchicalAlgorithm):
     policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {"MlpPolicy": HRL2EPolicy}
     replay_buffer_format = "HRL2E"  # HIRO's buffers are HRL2E buffers with K = 1
     replay_buffer_attributes = {"low_level": "replay_buffer", "high_level": "high_level_replay_buffer", "gates": "gate_replay_buffer"}
-    replay_buffer_settings = ("n_low_level_policies", "c")
+    replay_buffer_settings = ("n_low_level_policies", "c", "gate_input")
     policy: HRL2EPolicy
     replay_buffer: ReplayBuffer
 

@@ -1,0 +1,76 @@
+"""The zoo launcher's periodic evaluation protocol and resumable checkpoints (replay buffers kept)."""
+
+import numpy as np
+import pytest
+import yaml
+
+from sb3_hrl2e import HRL2E, train, zoo
+
+
+def _option(argv, flag):
+    """The values following ``flag`` in ``argv`` (up to the next option)."""
+    i = argv.index(flag) + 1
+    values = []
+    while i < len(argv) and not argv[i].startswith("-"):
+        values.append(argv[i])
+        i += 1
+    return values
+
+
+def test_paper_tasks_evaluate_with_the_hrl2e_protocol_every_1e4_steps_by_default():
+    for env in ("AntMazeHRL2E", "AntPush"):
+        argv = train.zoo_argv(["--algo", "hrl2e", "--env", env])
+        assert _option(argv, "--eval-freq") == ["10000"] and _option(argv, "--eval-episodes") == ["20"]
+        assert _option(argv, "--eval-env-kwargs") == ["terminate_on_success:True"]  # the task's 1500 / 1000 steps
+
+
+def test_hiro_protocol_and_user_options_win_over_the_defaults():
+    argv = train.zoo_argv([
+        "--algo", "hiro", "--env", "AntMazeHRL2E", "--eval-protocol", "hiro", "--eval-freq", "500",
+        "--eval-env-kwargs", "max_episode_steps:50",
+    ])
+    assert _option(argv, "--eval-freq") == ["500"] and _option(argv, "--eval-episodes") == ["20"]
+    # the protocol's kwargs first, the user's last (the zoo keeps the last value of a key)
+    assert _option(argv, "--eval-env-kwargs") == ["max_episode_steps:500", "terminate_on_success:False", "max_episode_steps:50"]
+
+
+def test_other_envs_keep_the_zoo_defaults_and_replan_is_refused():
+    argv = train.zoo_argv(["--algo", "hrl2e", "--env", "PointMaze_UMaze-v3"])
+    assert "--eval-freq" not in argv and "--eval-env-kwargs" not in argv
+    with pytest.raises(ValueError, match=r"--eval-protocol 'authors-replan'.*\('hrl2e', 'hiro'\).*sb3-hrl2e evaluate --protocol authors-replan"):
+        train.zoo_argv(["--algo", "hrl2e", "--env", "AntMazeHRL2E", "--eval-protocol", "authors-replan"])
+
+
+TINY = ["learning_starts:50", "batch_size:16", "buffer_size:2000", "policy_kwargs:dict(net_arch=[16])", "gate_learning_starts:20"]
+
+
+def test_checkpoints_keep_the_buffers_and_i_continues_the_step_count(tmp_path):
+    logs = tmp_path / "logs"
+    common = ["--algo", "hrl2e", "--env", "AntMazeHRL2E", "-f", str(logs), "--seed", "0", "--num-threads", "1",
+              "--eval-freq", "-1", "--save-replay-buffer", "-params", *TINY]
+    train.main([*common, "-n", "150", "--save-freq", "100"])
+    run = logs / "hrl2e" / "hrl2e-AntMazeHRL2E-v0_1"
+    assert (run / "rl_model_100_steps.zip").is_file()
+    # as if the run had been killed after its checkpoint at 100 steps: the buffers of that checkpoint
+    checkpoint = run / "rl_model_100_steps.zip"
+    (run / "replay_buffer.pkl").unlink()
+    callback_run = tmp_path / "callback"
+    from sb3_hrl2e.common.resume import ResumableCheckpointCallback
+
+    entry = zoo.entry_for(zoo.load_config(zoo.config_path("hrl2e")), "hrl2e/AntMazeHRL2E-v0")
+    model = zoo.build_model("hrl2e", "hrl2e/AntMazeHRL2E-v0", entry, learning_starts=50, batch_size=16, buffer_size=2000,
+                            gate_learning_starts=20, policy_kwargs=dict(net_arch=[16]))
+    model.learn(150, callback=ResumableCheckpointCallback(100, str(callback_run)))
+    saved = HRL2E.load(callback_run / "rl_model_100_steps.zip")
+    saved.load_replay_buffer(callback_run / "replay_buffer.pkl")
+    # SB3 calls callbacks between the env step and storing its transition: the checkpoint of step 100
+    # holds the 99 stored transitions and the 9 finished segments
+    assert saved.num_timesteps == 100
+    assert saved.replay_buffer.size() == 99 and saved.high_level_replay_buffer.size() == 9
+    (callback_run / "replay_buffer.pkl").rename(run / "replay_buffer.pkl")
+    # -i continues: the buffers are loaded next to the checkpoint and the count goes on from 100
+    train.main([*common, "-n", "50", "-i", str(checkpoint)])
+    resumed = HRL2E.load(logs / "hrl2e" / "hrl2e-AntMazeHRL2E-v0_2" / "hrl2e-AntMazeHRL2E-v0.zip")
+    assert resumed.num_timesteps == 150
+    resumed.load_replay_buffer(logs / "hrl2e" / "hrl2e-AntMazeHRL2E-v0_2" / "replay_buffer.pkl")
+    assert resumed.replay_buffer.size() == 149  # 99 loaded + 50 new
