@@ -135,14 +135,20 @@ def check_config_file(algo: str, path: str | Path) -> dict[str, dict[str, Any]]:
 
 def register_algorithms() -> None:
     """Add :data:`ALGORITHMS` to ``rl_zoo3.ALGOS`` (one dict shared by ``rl_zoo3.train``,
-    ``exp_manager``, ``enjoy`` and ``record_video``; the first four of them is also pointed at it)."""
+    ``exp_manager``, ``enjoy`` and ``record_video``; the first four of them is also pointed at it),
+    and their Optuna samplers (:mod:`sb3_hrl2e.hyperparams_opt`) to the zoo's ``-optimize``."""
     import rl_zoo3
     import rl_zoo3.enjoy
     import rl_zoo3.exp_manager
+    import rl_zoo3.hyperparams_opt
     import rl_zoo3.train
     import rl_zoo3.utils
 
+    from sb3_hrl2e.hyperparams_opt import SAMPLERS, convert_params
+
     rl_zoo3.ALGOS.update(ALGORITHMS)
+    rl_zoo3.hyperparams_opt.HYPERPARAMS_SAMPLER.update(SAMPLERS)
+    rl_zoo3.hyperparams_opt.HYPERPARAMS_CONVERTER.update(dict.fromkeys(SAMPLERS, convert_params))
     for module in (rl_zoo3.utils, rl_zoo3.train, rl_zoo3.exp_manager, rl_zoo3.enjoy):
         module.ALGOS = rl_zoo3.ALGOS
 
