@@ -1,6 +1,7 @@
-"""The ``sb3-hrl2e`` command: ``train`` (rl-zoo launcher), ``evaluate``, ``plot``, ``video``.
+"""The ``sb3-hrl2e`` command: ``train`` (rl-zoo launcher), ``sweep`` (on Ray Tune), ``evaluate``, ``plot``, ``video``.
 
     sb3-hrl2e train --algo hrl2e --env hrl2e/AntMaze-v0 -n 10000 --progress
+    sb3-hrl2e sweep --algos hrl2e hiro --envs AntMazeHRL2E --seeds 0 1 2 -f logs   # 6 trials on Ray Tune
     sb3-hrl2e evaluate logs/hrl2e/hrl2e-AntMaze-v0_1/hrl2e-AntMaze-v0.zip -n 20
     sb3-hrl2e evaluate --algo hrl2e --env hrl2e/AntMaze-v0 -f logs      # the latest zoo run
     sb3-hrl2e plot -f logs --env hrl2e/AntMaze-v0 --algos hrl2e hiro -o docs/fig3_antmaze
@@ -134,6 +135,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="sb3-hrl2e", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = parser.add_subparsers(dest="command", required=True)
     sub.add_parser("train", help="rl-zoo's train with our algorithms and configs (every rl_zoo3.train option)", add_help=False)
+    sub.add_parser("sweep", help="a grid of zoo runs (algos x envs x seeds) on Ray Tune, local or on a cluster, resumable",
+                   add_help=False)
 
     ev = sub.add_parser("evaluate", help="success rate and return of a saved .zip")
     ev.add_argument("model", nargs="?", help="a saved .zip (default: the zoo run given by -f/--algo/--env/--exp-id)")
@@ -181,6 +184,11 @@ def main(argv: Optional[Sequence[str]] = None) -> None:
         from sb3_hrl2e.train import main as train_main
 
         return train_main(argv[1:])
+    if argv and argv[0] == "sweep":
+        from sb3_hrl2e.sweep import main as sweep_main
+
+        sweep_main(argv[1:])
+        return None
     args = build_parser().parse_args(argv)
     try:
         if args.command == "evaluate":

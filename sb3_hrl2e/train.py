@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import argparse
 import sys
-from typing import Optional, Sequence
+from typing import Any, Callable, Optional, Sequence
 
 DEFAULT_ENV = "hrl2e/AntMaze-v0"
 # HRL2E paper Sec. V-A: "we evaluate methods every 1e4 steps, and in each evaluation ... twenty times"
@@ -89,8 +89,10 @@ def zoo_argv(argv: Sequence[str]) -> list[str]:
     return out
 
 
-def main(argv: Optional[Sequence[str]] = None) -> None:
-    """Register our algorithms and run ``rl_zoo3.train.train()`` on the rewritten arguments."""
+def main(argv: Optional[Sequence[str]] = None, experiment_manager: Optional[Callable[..., Any]] = None) -> None:
+    """Register our algorithms and run ``rl_zoo3.train.train()`` on the rewritten arguments, with
+    ``experiment_manager`` (default :class:`~sb3_hrl2e.common.resume.ContinuingExperimentManager`,
+    called with the zoo's ``ExperimentManager`` arguments) in place of the zoo's ``ExperimentManager``."""
     argv = list(sys.argv[1:] if argv is None else argv)
     if "-h" in argv or "--help" in argv:
         print(__doc__)
@@ -108,7 +110,7 @@ def main(argv: Optional[Sequence[str]] = None) -> None:
     from sb3_hrl2e.common.resume import ContinuingExperimentManager
 
     zoo_manager = rl_zoo3.train.ExperimentManager
-    rl_zoo3.train.ExperimentManager = ContinuingExperimentManager
+    rl_zoo3.train.ExperimentManager = experiment_manager or ContinuingExperimentManager
     try:
         with zoo.zoo_argv("sb3_hrl2e.train", new_argv):
             rl_zoo3.train.train()
