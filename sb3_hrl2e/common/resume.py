@@ -3,8 +3,10 @@ the replay buffers, and ``-i`` that continues the step count instead of restarti
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import os
+from typing import Iterator
 
 from rl_zoo3.exp_manager import ExperimentManager
 from stable_baselines3.common.base_class import BaseAlgorithm
@@ -48,8 +50,22 @@ class ContinuingExperimentManager(ExperimentManager):
     def learn(self, model: BaseAlgorithm) -> None:
         if not self.continue_training:
             return super().learn(model)
-        model.learn = functools.partial(model.learn, reset_num_timesteps=False)
-        try:
+        with continuing_step_count(type(model)):
             super().learn(model)
-        finally:
-            del model.learn  # the instance attribute must not reach the saved .zip
+
+
+@contextlib.contextmanager
+def continuing_step_count(algorithm_class: type[BaseAlgorithm]) -> Iterator[None]:
+    """While open, ``algorithm_class.learn`` continues the step count (``reset_num_timesteps=False``).
+    Set on the class, not on the model: an instance attribute would be pickled into every checkpoint
+    saved during training, with the model and its open log files (which fails)."""
+    own = "learn" in vars(algorithm_class)
+    learn = algorithm_class.learn
+    algorithm_class.learn = functools.partialmethod(learn, reset_num_timesteps=False)
+    try:
+        yield
+    finally:
+        if own:
+            algorithm_class.learn = learn
+        else:
+            del algorithm_class.learn
