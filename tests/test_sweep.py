@@ -19,6 +19,7 @@ ray = pytest.importorskip("ray")
 from ray import tune  # noqa: E402
 
 from sb3_hrl2e import zoo  # noqa: E402
+from sb3_hrl2e.cli import main as cli_main  # noqa: E402
 from sb3_hrl2e.plots import plot_success  # noqa: E402
 from sb3_hrl2e.sweep import main as sweep  # noqa: E402
 
@@ -81,6 +82,17 @@ def test_bad_input_stops_with_one_error_line_before_ray_starts(argv, message, tm
     error = str(exit_info.value.code)
     assert error.startswith(message) and "\n" not in error, error
     assert ray.is_initialized() == ray_was_up and not (tmp_path / "logs").exists()
+
+
+def test_sb3_hrl2e_sweep_is_the_same_command(tmp_path):
+    with pytest.raises(SystemExit, match=r"^error: --envs: give at least one value$"):
+        cli_main(["sweep", "--envs", "-f", str(tmp_path)])
+
+
+def test_without_ray_the_sweep_says_how_to_install_it(monkeypatch, tmp_path):
+    monkeypatch.setitem(sys.modules, "ray", None)
+    with pytest.raises(SystemExit, match=r'^error: the sweep needs Ray Tune: pip install -e "\.\[sweep\]"$'):
+        sweep(["-f", str(tmp_path)])
 
 
 def test_the_command_prints_only_the_error_line(tmp_path):
