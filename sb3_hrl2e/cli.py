@@ -187,8 +187,7 @@ def main(argv: Optional[Sequence[str]] = None) -> None:
     if argv and argv[0] == "sweep":
         from sb3_hrl2e.sweep import main as sweep_main
 
-        sweep_main(argv[1:])
-        return None
+        return sweep_main(argv[1:])
     args = build_parser().parse_args(argv)
     try:
         if args.command == "evaluate":

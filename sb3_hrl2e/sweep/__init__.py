@@ -45,7 +45,8 @@ def build_parser() -> argparse.ArgumentParser:
         allow_abbrev=False,  # --algo, --env and --seed are the zoo's: refused, not read as --algos, ...
     )
     parser.add_argument("--algos", nargs="*", default=PAPER_GRID["algos"], help="default: the paper's three")
-    parser.add_argument("--envs", nargs="*", default=PAPER_GRID["envs"], help="env ids or short names (default: the paper's tasks)")
+    parser.add_argument("--envs", nargs="*", default=PAPER_GRID["envs"],
+                        help="env ids or short names (default: the paper's tasks)")
     parser.add_argument("--seeds", nargs="*", type=int, default=PAPER_GRID["seeds"], help="default: 0 1 2 3 4")
     parser.add_argument("-f", "--log-folder", dest="folder", default="logs", help="the zoo's log folder of every trial")
     parser.add_argument("--name", default="sweep", help="the Tune experiment's name (its folder in the storage path)")
@@ -124,11 +125,16 @@ def _tuner(tune: Any, args: argparse.Namespace, config: Optional[dict], path: st
     )
 
 
-def main(argv: Optional[Sequence[str]] = None, callbacks: Sequence[Any] = ()) -> Any:
+def finished(results: Any) -> list[Any]:
+    """The results of the trials that finished (not errored, not interrupted)."""
+    return [r for r in results if r.error is None and r.metrics.get("done")]
+
+
+def sweep(argv: Sequence[str], callbacks: Sequence[Any] = ()) -> Any:
     """Run (or with ``--resume`` continue) the sweep of ``argv``, print and write its summary, and
     return Tune's ``ResultGrid``. ``callbacks``: more ``ray.tune.Callback``s for a new sweep's
     ``RunConfig`` (a resumed one keeps its own). Bad input stops with one ``error:`` line before Ray starts."""
-    args, zoo_args = build_parser().parse_known_args(sys.argv[1:] if argv is None else argv)
+    args, zoo_args = build_parser().parse_known_args(argv)
     tune = _import_tune()
     path = experiment_path(args)
     try:
@@ -137,7 +143,8 @@ def main(argv: Optional[Sequence[str]] = None, callbacks: Sequence[Any] = ()) ->
             if not tune.Tuner.can_restore(path):
                 raise ValueError(f"no sweep to resume at {path} (check -f, --storage-path and --name)")
         else:
-            config = make_config(args.algos, args.envs, args.seeds, args.folder, _zoo_args(args, zoo_args), args.checkpoint_freq)
+            config = make_config(args.algos, args.envs, args.seeds, args.folder, _zoo_args(args, zoo_args),
+                                 args.checkpoint_freq)
             if tune.Tuner.can_restore(path):
                 raise ValueError(f"a sweep named {args.name!r} is already at {path}: add --resume to continue it, "
                                  "or give another --name")
@@ -154,12 +161,19 @@ def main(argv: Optional[Sequence[str]] = None, callbacks: Sequence[Any] = ()) ->
             raise SystemExit(f"error: cannot join the Ray cluster at --address {args.address}: {error}") from None
     results = _tuner(tune, args, config, path, callbacks).fit()
 
-    finished = [r for r in results if r.error is None and r.metrics.get("done")]
-    rows = summarize([(r.config["algo"], r.config["env"], run_dir(r.config)) for r in finished])
+    done = finished(results)
+    rows = summarize([(r.config["algo"], r.config["env"], run_dir(r.config)) for r in done])
     csv_path = os.path.join(args.folder, f"{args.name}_summary.csv")
     write_csv(rows, csv_path)
     print(f"\n{format_table(rows)}\n(written to {csv_path}; Tune's experiment: {path})")
-    if len(finished) < len(results):
-        print(f"{len(results) - len(finished)} of {len(results)} trials did not finish: "
+    if len(done) < len(results):
+        print(f"{len(results) - len(done)} of {len(results)} trials did not finish: "
               "the same command with --resume continues them from their checkpoints")
     return results
+
+
+def main(argv: Optional[Sequence[str]] = None) -> None:
+    """The command: :func:`sweep` of ``argv`` (default ``sys.argv[1:]``); exit status 1 unless every trial finished."""
+    results = sweep(sys.argv[1:] if argv is None else argv)
+    if len(finished(results)) < len(results):
+        raise SystemExit(1)

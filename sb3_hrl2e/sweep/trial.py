@@ -176,5 +176,6 @@ class TuneReportCallback(BaseCallback):
             self.model.save_replay_buffer(os.path.join(folder, REPLAY_BUFFER))
             if self._n_evaluations():
                 save_evaluations(self.eval_callback, os.path.join(folder, EVALUATIONS))
-            Path(folder, PROGRESS).write_text(json.dumps({"num_timesteps": self.num_timesteps, "total_timesteps": self.total_timesteps}))
+            progress = {"num_timesteps": self.num_timesteps, "total_timesteps": self.total_timesteps}
+            Path(folder, PROGRESS).write_text(json.dumps(progress))
             tune.report(self.metrics(), checkpoint=tune.Checkpoint.from_directory(folder))
