@@ -21,7 +21,7 @@ from ray import tune  # noqa: E402
 from sb3_hrl2e import zoo  # noqa: E402
 from sb3_hrl2e.cli import main as cli_main  # noqa: E402
 from sb3_hrl2e.plots import plot_success  # noqa: E402
-from sb3_hrl2e.sweep import main as sweep  # noqa: E402
+from sb3_hrl2e.sweep import sweep  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 ENV = "PointMaze_UMaze-v3"
