@@ -147,7 +147,10 @@ class TuneReportCallback(BaseCallback):
 
     def finish(self) -> None:
         """After training: evaluate the final model unless the last evaluation was at the last step
-        (so every trial has a final success rate), and report it."""
+        (so every trial has a final success rate), and report it. A run that stopped short (the zoo
+        ends training quietly on ``KeyboardInterrupt``) raises, so that Tune does not count it done."""
+        if self.num_timesteps < self.total_timesteps:
+            raise RuntimeError(f"training stopped at step {self.num_timesteps} of {self.total_timesteps}")
         ev = self.eval_callback
         if ev is not None and (not ev.evaluations_timesteps or ev.evaluations_timesteps[-1] != self.num_timesteps):
             ev.n_calls = ev.eval_freq  # the EvalCallback evaluates when its call count is a multiple of eval_freq
