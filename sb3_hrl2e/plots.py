@@ -5,6 +5,8 @@ The zoo's EvalCallback writes ``<folder>/<algo>/<env name>_<run>/evaluations.npz
 Each run (one seed) becomes a curve of the per-evaluation success rate; runs are cut to the
 shortest one and drawn as their mean with a +-1 std band.
 
+A run continued with ``-i`` (a new run folder) is joined to the run it continues.
+
 Two x-axes: environment steps since the start (``after_warmup=False``), or, as the HRL2E paper's
 Fig. 3 (its authors log at ``t - start_timestep``), steps after the run's random warm-up
 (``learning_starts``, read from the run's ``config.yml``), evaluations before it left out.
@@ -15,7 +17,7 @@ from __future__ import annotations
 import glob
 import os
 from pathlib import Path
-from typing import Optional, Sequence
+from typing import Any, Optional, Sequence
 
 import numpy as np
 
@@ -25,43 +27,87 @@ def env_folder_name(env_id: str) -> str:
     return env_id.replace("/", "-")
 
 
+def _zoo_yaml(run: str | os.PathLike, name: str) -> dict[str, Any]:
+    """``<run>/<env name>/<name>`` (the zoo's ``config.yml`` or ``args.yml``) as a dict.
+
+    :raises FileNotFoundError: when the run has no such file
+    """
+    import yaml
+
+    paths = sorted(Path(run).glob(f"*/{name}"))
+    if not paths:
+        raise FileNotFoundError(f"{run} has no <env>/{name}")
+    with open(paths[0]) as f:
+        return dict(yaml.load(f, Loader=yaml.UnsafeLoader) or {})
+
+
 def learning_starts_of(run: str | os.PathLike) -> int:
     """The ``learning_starts`` of a zoo run folder, from its ``<env name>/config.yml`` (the
     hyperparameters the zoo used); 0 when the config does not set it.
 
     :raises FileNotFoundError: when the run has no ``config.yml``
     """
-    import yaml
-
-    configs = sorted(Path(run).glob("*/config.yml"))
-    if not configs:
-        raise FileNotFoundError(f"{run} has no <env>/config.yml to read learning_starts from")
-    with open(configs[0]) as f:
-        hyperparams = dict(yaml.load(f, Loader=yaml.UnsafeLoader))
+    try:
+        hyperparams = _zoo_yaml(run, "config.yml")
+    except FileNotFoundError:
+        raise FileNotFoundError(f"{run} has no <env>/config.yml to read learning_starts from") from None
     return int(hyperparams.get("learning_starts", 0))
+
+
+def continued_from(run: str | os.PathLike) -> Optional[Path]:
+    """The run folder whose checkpoint ``run`` continues (the zoo's ``-i``, recorded as
+    ``trained_agent`` in its ``args.yml``), if that folder has evaluations; else None."""
+    try:
+        agent = _zoo_yaml(run, "args.yml").get("trained_agent")
+    except FileNotFoundError:
+        return None
+    parent = Path(agent).parent if agent else None
+    return parent if parent is not None and (parent / "evaluations.npz").is_file() else None
+
+
+def evaluation_history(run: str | os.PathLike) -> dict[str, np.ndarray]:
+    """``timesteps`` (E,), ``successes`` (E, episodes) and ``results`` (E, episodes) of a run
+    together with the runs it continues: the earlier run's evaluations before the first of this
+    one, then this one's (a killed run's evaluations after its checkpoint are superseded).
+
+    :raises ValueError: when a log has no ``successes`` (the env reported no ``is_success``)
+    """
+    path = Path(run) / "evaluations.npz"
+    with np.load(path) as data:
+        if "successes" not in data or data["successes"].size == 0:
+            raise ValueError(f"{path} has no 'successes': the env must report info['is_success']")
+        history = {key: data[key] for key in ("timesteps", "successes", "results")}
+    parent = continued_from(run)
+    if parent is None:
+        return history
+    earlier = evaluation_history(parent)
+    keep = earlier["timesteps"] < history["timesteps"][0]
+    return {key: np.concatenate([earlier[key][keep], history[key]]) for key in history}
 
 
 def load_success_curves(
     folder: str | os.PathLike, algo: str, env_id: str, after_warmup: bool = False
 ) -> tuple[np.ndarray, np.ndarray]:
-    """``(timesteps (E,), success rates (n_runs, E))`` of every run of ``algo`` on ``env_id``; with
+    """``(timesteps (E,), success rates (n_runs, E))`` of every run of ``algo`` on ``env_id``: one
+    curve per run that no other run continues (see :func:`evaluation_history`); with
     ``after_warmup`` the steps count from each run's ``learning_starts`` (earlier evaluations dropped).
 
     :raises FileNotFoundError: when no run has an ``evaluations.npz``
     :raises ValueError: when a run's log has no ``successes`` (the env reported no ``is_success``)
     """
     pattern = os.path.join(os.fspath(folder), algo, f"{glob.escape(env_folder_name(env_id))}_*", "evaluations.npz")
-    paths = sorted(glob.glob(pattern))
-    if not paths:
+    runs = [Path(p).parent for p in sorted(glob.glob(pattern))]
+    if not runs:
         raise FileNotFoundError(f"no evaluations.npz for {algo} on {env_id}: nothing matches {pattern}")
+    continued = {parent.resolve() for parent in map(continued_from, runs) if parent is not None}
     curves = []
-    for path in paths:
-        with np.load(path) as data:
-            if "successes" not in data or data["successes"].size == 0:
-                raise ValueError(f"{path} has no 'successes': the env must report info['is_success']")
-            steps, rates = data["timesteps"], data["successes"].astype(float).mean(axis=1)
+    for run in runs:
+        if run.resolve() in continued:
+            continue
+        history = evaluation_history(run)
+        steps, rates = history["timesteps"], history["successes"].astype(float).mean(axis=1)
         if after_warmup:
-            start = learning_starts_of(os.path.dirname(path))
+            start = learning_starts_of(run)
             steps, rates = steps[steps >= start] - start, rates[steps >= start]
         curves.append((steps, rates))
     length = min(len(t) for t, _ in curves)

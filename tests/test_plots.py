@@ -46,3 +46,17 @@ def test_a_run_without_config_cannot_be_put_on_the_warmup_axis(tmp_path):
     (run / "hrl2e-AntMazeHRL2E-v0" / "config.yml").unlink()
     with pytest.raises(FileNotFoundError, match="config.yml to read learning_starts"):
         load_success_curves(tmp_path, "hrl2e", "hrl2e/AntMazeHRL2E-v0", after_warmup=True)
+
+
+def test_a_continued_run_is_joined_to_the_run_it_continues(tmp_path):
+    first = _zoo_run(tmp_path, "hrl2e", 1, 20_000, [0.0, 0.0, 0.25, 0.5])  # 10k..40k, killed after 40k
+    second = tmp_path / "hrl2e" / "hrl2e-AntMazeHRL2E-v0_2"
+    (second / "hrl2e-AntMazeHRL2E-v0").mkdir(parents=True)
+    # continued from the checkpoint at 30k: its evaluations at 40k and 50k supersede the first run's 40k
+    np.savez(second / "evaluations.npz", timesteps=np.array([40_000, 50_000]), results=-np.ones((2, 4)),
+             successes=np.array([[True] * 3 + [False], [True] * 4]))
+    args = OrderedDict([("seed", 0), ("trained_agent", str(first / "rl_model_30000_steps.zip"))])
+    (second / "hrl2e-AntMazeHRL2E-v0" / "args.yml").write_text(yaml.dump(args))
+    steps, rates = load_success_curves(tmp_path, "hrl2e", "hrl2e/AntMazeHRL2E-v0")
+    assert rates.shape == (1, 5) and list(steps) == [10_000, 20_000, 30_000, 40_000, 50_000]
+    np.testing.assert_allclose(rates[0], [0.0, 0.0, 0.25, 0.75, 1.0])
