@@ -85,6 +85,20 @@ def evaluation_history(run: str | os.PathLike) -> dict[str, np.ndarray]:
     return {key: np.concatenate([earlier[key][keep], history[key]]) for key in history}
 
 
+def final_runs(folder: str | os.PathLike, algo: str, env_id: str) -> list[Path]:
+    """The run folders of ``algo`` on ``env_id`` under ``folder`` with an ``evaluations.npz`` that no
+    other run continues: one per seed, each the end of its chain of ``-i`` continuations.
+
+    :raises FileNotFoundError: when no run has an ``evaluations.npz``
+    """
+    pattern = os.path.join(os.fspath(folder), algo, f"{glob.escape(env_folder_name(env_id))}_*", "evaluations.npz")
+    runs = [Path(p).parent for p in sorted(glob.glob(pattern))]
+    if not runs:
+        raise FileNotFoundError(f"no evaluations.npz for {algo} on {env_id}: nothing matches {pattern}")
+    continued = {parent.resolve() for parent in map(continued_from, runs) if parent is not None}
+    return [run for run in runs if run.resolve() not in continued]
+
+
 def load_success_curves(
     folder: str | os.PathLike, algo: str, env_id: str, after_warmup: bool = False
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -95,15 +109,8 @@ def load_success_curves(
     :raises FileNotFoundError: when no run has an ``evaluations.npz``
     :raises ValueError: when a run's log has no ``successes`` (the env reported no ``is_success``)
     """
-    pattern = os.path.join(os.fspath(folder), algo, f"{glob.escape(env_folder_name(env_id))}_*", "evaluations.npz")
-    runs = [Path(p).parent for p in sorted(glob.glob(pattern))]
-    if not runs:
-        raise FileNotFoundError(f"no evaluations.npz for {algo} on {env_id}: nothing matches {pattern}")
-    continued = {parent.resolve() for parent in map(continued_from, runs) if parent is not None}
     curves = []
-    for run in runs:
-        if run.resolve() in continued:
-            continue
+    for run in final_runs(folder, algo, env_id):
         history = evaluation_history(run)
         steps, rates = history["timesteps"], history["successes"].astype(float).mean(axis=1)
         if after_warmup:
