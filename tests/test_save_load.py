@@ -50,3 +50,19 @@ def test_replay_buffer_of_another_gate_input_is_rejected(tmp_path):
     model.save_replay_buffer(tmp_path / "buffers.pkl")
     with pytest.raises(ValueError, match="saved with gate_input='state', but this model has gate_input='position'"):
         HRL2E(PointEnv(), gate_input="position", **SMALL).load_replay_buffer(tmp_path / "buffers.pkl")
+
+
+@pytest.mark.parametrize("name,cls", [("hrl2e", HRL2E), ("hiro", HIRO)])
+def test_zips_of_version_0_1_0_load_act_the_same_and_keep_learning(name, cls):
+    """tests/fixtures/v0.1.0: agents saved by the first released code (commit 40a7b34), with the
+    deterministic actions they took then; settings added since take their defaults."""
+    from pathlib import Path
+
+    from tests.toy_env import deterministic_actions
+
+    fixtures = Path(__file__).parent / "fixtures" / "v0.1.0"
+    model = cls.load(fixtures / f"{name}_point.zip", env=PointEnv())
+    np.testing.assert_allclose(deterministic_actions(model, n_steps=60), np.load(fixtures / f"{name}_point_actions.npy"))
+    assert model.gate_train_freq == 1 and model.warmup_goal_distribution == "uniform"
+    model.learn(30, reset_num_timesteps=False)
+    assert model.num_timesteps == 150
