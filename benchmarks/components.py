@@ -82,8 +82,8 @@ class NaiveEnsemble:
         policy = model.policy
         with th.no_grad():
             for k in range(K):
-                for net, vec, member in ((self.actors[k], policy.low_level_actor, k), (self.q1[k], policy.low_level_critic, k),
-                                         (self.q2[k], policy.low_level_critic, K + k)):
+                for net, vec, member in ((self.actors[k], policy.low_level.actor, k), (self.q1[k], policy.low_level.critic, k),
+                                         (self.q2[k], policy.low_level.critic, K + k)):
                     linears = [m for m in net if isinstance(m, nn.Linear)]
                     for linear, layer in zip(linears, vec.layers):
                         linear.weight.copy_(layer.weight[member].T)
@@ -204,7 +204,7 @@ def correction_inputs(model: HRL2E, seed: int = 0):
     bound = model.policy.goal_scale
     goals = (th.rand(BATCH, len(model.goal_indices), generator=g) * 2 - 1) * bound
     policy = model.policy
-    actor = lambda x: policy.low_level_actor(x, members=slice(0, 1))[0]
+    actor = lambda x: policy.low_level.actor(x, members=slice(0, 1))[0]
     return actor, states, actions, mask, goals, model.goal_indices, bound
 
 

@@ -6,7 +6,7 @@ import pytest
 from stable_baselines3.common.vec_env import DummyVecEnv
 
 import envs  # noqa: F401  registers hrl2e/AntMaze-v0 and hrl2e/AntPush-v0
-from sb3_hrl2e import HIRO, HRL2E
+from sb3_hrl2e import HIRO, HRL2E, Gates, HighLevelTD3, LowLevelEnsemble
 from sb3_hrl2e.common.wrappers import GoalConditionedAntWrapper
 from tests.toy_env import PointEnv
 
@@ -31,7 +31,18 @@ def test_env_as_gym_env_vecenv_and_keywords():
 def test_hiro_is_hrl2e_with_one_member_and_no_gates():
     model = HIRO(PointEnv(), **SMALL)
     assert isinstance(model, HRL2E) and model.n_low_level_policies == 1 and model.policy.gates is None
-    assert model.policy.low_level_actor.n_members == 1
+    assert isinstance(model.policy.low_level, LowLevelEnsemble) and model.policy.low_level.n_members == 1
+
+
+def test_policy_holds_the_three_boxes_of_fig1():
+    """HRL2E paper Fig. 1: a high-level TD3, K low-level members and the Gates."""
+    policy = HRL2E(PointEnv(), n_low_level_policies=3, **SMALL).policy
+    assert isinstance(policy.high_level, HighLevelTD3)
+    assert isinstance(policy.low_level, LowLevelEnsemble) and policy.low_level.n_members == 3
+    assert isinstance(policy.gates, Gates) and policy.gates.n_members == 3
+    assert policy.low_level.actor.optimizer is not policy.low_level.critic.optimizer
+    names = {name.split(".")[0] for name, _ in policy.named_parameters()}
+    assert names == {"high_level", "low_level", "gates"}
 
 
 def test_policy_name_in_place_of_env():
@@ -114,6 +125,6 @@ def test_target_networks_stay_in_eval_mode():
     model.learn(40)
     policy = model.policy
     policy.set_training_mode(True)
-    assert policy.low_level_critic.training and policy.gates.training
-    assert not any(net.training for net in (policy.low_level_actor_target, policy.low_level_critic_target,
-                                            policy.high_level_actor_target, policy.high_level_critic_target))
+    assert policy.low_level.critic.training and policy.gates.training
+    assert not any(net.training for net in (policy.low_level.actor_target, policy.low_level.critic_target,
+                                            policy.high_level.actor_target, policy.high_level.critic_target))

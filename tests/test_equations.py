@@ -158,7 +158,7 @@ def test_ensemble_target_equals_per_member_loop(ensemble_target, shared_minibatc
     next_obs, rewards = th.randn(*shape, d), th.randn(*shape)
     dones = (th.rand(*shape) < 0.3).float()
     with th.no_grad():
-        target, _ = model._low_level_target(next_obs, rewards, dones)
+        target, _ = policy.low_level.target(next_obs, rewards, dones, 0.9, 0.0, 0.0, ensemble_target)
         expected = th.zeros(k, batch)
         for j in range(k):
             s2 = next_obs if shared_minibatch else next_obs[j]
@@ -166,10 +166,10 @@ def test_ensemble_target_equals_per_member_loop(ensemble_target, shared_minibatc
             mins = []
             for m in range(k):
                 actor_member = j if ensemble_target == "member_action" else m
-                a2 = member_forward(policy.low_level_actor_target, actor_member, s2)
+                a2 = member_forward(policy.low_level.actor_target, actor_member, s2)
                 x = th.cat([s2, a2], dim=-1)
-                q1 = member_forward(policy.low_level_critic_target, m, x)[:, 0]
-                q2 = member_forward(policy.low_level_critic_target, k + m, x)[:, 0]
+                q1 = member_forward(policy.low_level.critic_target, m, x)[:, 0]
+                q2 = member_forward(policy.low_level.critic_target, k + m, x)[:, 0]
                 mins.append(th.minimum(q1, q2))
             expected[j] = r + 0.9 * (1 - dn) * th.stack(mins).mean(0)  # Eq. 12
     if shared_minibatch and ensemble_target == "own_action":
@@ -195,7 +195,7 @@ def test_gate_loss_is_per_member_mse_on_own_database():
     with th.no_grad():
         ref = []
         for m in (0, 2):
-            pred = member_forward(gates, m, sample.inputs[m])[:, 0]
+            pred = member_forward(gates.scorers, m, sample.inputs[m])[:, 0]
             ref.append(((sample.scores[m, :, 0] - pred) ** 2).mean())  # Eq. 15
     np.random.seed(11)
     loss = model._train_gates()

@@ -91,9 +91,9 @@ def test_replan_action_is_target_goal_gate_argmax_member_action():
     obs = th.randn(5, 3)
     with th.no_grad():
         actions = policy.replan_action(obs)
-        goal = policy.high_level_actor_target(obs)[0] * policy.goal_scale
-        scores = policy.gates(th.cat([obs[:, :2], goal], dim=-1))[..., 0]  # (K, n), Eq. 13
-        expected = [policy.low_level_actor(th.cat([obs[i : i + 1], goal[i : i + 1]], dim=-1))[int(scores[:, i].argmax()), 0] for i in range(5)]
+        goal = policy.high_level.actor_target(obs)[0] * policy.goal_scale
+        scores = policy.gates(th.cat([obs[:, :2], goal], dim=-1))  # (K, n), Eq. 13
+        expected = [policy.low_level.actor(th.cat([obs[i : i + 1], goal[i : i + 1]], dim=-1))[int(scores[:, i].argmax()), 0] for i in range(5)]
     th.testing.assert_close(actions, th.stack(expected))
 
 

@@ -62,9 +62,9 @@ def test_resume_restores_weights_optimizers_buffers_and_counters(tmp_path):
     assert resumed.num_timesteps == 300 and resumed._n_updates == model._n_updates
     for name, tensor in model.policy.state_dict().items():
         th.testing.assert_close(resumed.policy.state_dict()[name], tensor, msg=name)
-    for net in ("low_level_critic", "low_level_actor", "high_level_critic", "high_level_actor", "gates"):
-        saved = getattr(model.policy, net).optimizer.state_dict()["state"]
-        loaded = getattr(resumed.policy, net).optimizer.state_dict()["state"]
+    for net in ("low_level.critic", "low_level.actor", "high_level.critic", "high_level.actor", "gates"):
+        saved = model.policy.get_submodule(net).optimizer.state_dict()["state"]
+        loaded = resumed.policy.get_submodule(net).optimizer.state_dict()["state"]
         for key in saved:
             th.testing.assert_close(loaded[key]["exp_avg_sq"], saved[key]["exp_avg_sq"], msg=net)
             assert loaded[key]["step"] == saved[key]["step"]
@@ -100,7 +100,7 @@ def test_diverging_loss_names_the_network(tmp_path):
     model = HRL2E(PointEnv(), **SMALL)
     model.learn(100)
     with th.no_grad():
-        model.policy.high_level_critic.layers[-1].bias.fill_(float("inf"))
+        model.policy.high_level.critic.layers[-1].bias.fill_(float("inf"))
     with pytest.raises(NonFiniteError, match=r"high-level critic loss is not finite .* at step 100"):
         for _ in range(model.c):
             model.train(1, SMALL["batch_size"])

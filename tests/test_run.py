@@ -17,5 +17,5 @@ def test_learn_on_ant_tasks(algo, env):
     for key in ("train/low/critic_loss", "train/low/actor_loss", "train/high/critic_loss", "train/high/correction_changed"):
         assert key in logged, key
     if algo is HRL2E:
-        assert "train/gates/loss" in logged and model.gate_replay_buffer.sizes.sum() == 30
+        assert "train/gates/loss" in logged and model.gate_replay_buffer.sizes.sum() == 20  # segments after the warm-up
         assert sum(logged[f"train/low/member_{k}_chosen"] for k in range(3)) == pytest.approx(1.0)

@@ -58,8 +58,6 @@ def test_zips_of_version_0_1_0_load_act_the_same_and_keep_learning(name, cls):
     deterministic actions they took then; settings added since take their defaults."""
     from pathlib import Path
 
-    from tests.toy_env import deterministic_actions
-
     fixtures = Path(__file__).parent / "fixtures" / "v0.1.0"
     model = cls.load(fixtures / f"{name}_point.zip", env=PointEnv())
     np.testing.assert_allclose(deterministic_actions(model, n_steps=60), np.load(fixtures / f"{name}_point_actions.npy"))

@@ -66,8 +66,9 @@ def assert_same_networks_and_optimizers(model, loaded):
     for (name, a), (_, b) in zip(model.policy.state_dict().items(), loaded.policy.state_dict().items()):
         th.testing.assert_close(a, b, msg=name)
     for name in loaded._get_torch_save_params()[0][1:]:
-        opt_a = model.policy.get_submodule(name.split(".")[1]).optimizer.state_dict()
-        opt_b = loaded.policy.get_submodule(name.split(".")[1]).optimizer.state_dict()
+        net = ".".join(name.split(".")[1:-1])  # policy.<net>.optimizer
+        opt_a = model.policy.get_submodule(net).optimizer.state_dict()
+        opt_b = loaded.policy.get_submodule(net).optimizer.state_dict()
         assert len(opt_a["state"]) > 0, name
         for sa, sb in zip(opt_a["state"].values(), opt_b["state"].values()):
             th.testing.assert_close(sa["exp_avg"], sb["exp_avg"])

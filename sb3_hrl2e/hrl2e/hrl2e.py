@@ -10,6 +10,7 @@ import numpy as np
 import torch as th
 from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.policies import BasePolicy
+from stable_baselines3.common.save_util import load_from_zip_file
 from stable_baselines3.common.type_aliases import GymEnv, Schedule
 from stable_baselines3.common.utils import update_learning_rate
 
@@ -23,12 +24,42 @@ from sb3_hrl2e.common.buffers import GateDatabase, HighLevelReplayBuffer
 from sb3_hrl2e.common.correction import off_policy_correction
 from sb3_hrl2e.common.goals import gate_score, goal_transition, intrinsic_reward
 from sb3_hrl2e.common.numerics import NonFiniteError
-from sb3_hrl2e.common.vectorized import without_parameter_grads
-from sb3_hrl2e.hrl2e.policies import HierarchyState, HRL2EPolicy
+from sb3_hrl2e.hrl2e.policies import ENSEMBLE_TARGETS, HierarchyState, HRL2EPolicy
 
 SelfHRL2E = TypeVar("SelfHRL2E", bound="HRL2E")
 
-ENSEMBLE_TARGETS = ("member_action", "own_action")
+# Version 0.1.0 kept every network as an attribute of the policy; they now live in its modules.
+V0_1_NAMES = {
+    "high_level_actor_target.": "high_level.actor_target.",
+    "high_level_critic_target.": "high_level.critic_target.",
+    "low_level_actor_target.": "low_level.actor_target.",
+    "low_level_critic_target.": "low_level.critic_target.",
+    "high_level_actor.": "high_level.actor.",
+    "high_level_critic.": "high_level.critic.",
+    "low_level_actor.": "low_level.actor.",
+    "low_level_critic.": "low_level.critic.",
+    "gates.layers.": "gates.scorers.layers.",
+}
+
+
+def _renamed(name: str) -> str:
+    """Today's name of a version 0.1.0 parameter or optimizer name (others unchanged)."""
+    for old, new in V0_1_NAMES.items():
+        if name.startswith(old):
+            return new + name[len(old):]
+        if name.startswith("policy." + old):
+            return "policy." + new + name[len("policy." + old):]
+    return name
+
+
+def upgrade_v0_1_parameters(params: dict[str, Any]) -> dict[str, Any]:
+    """Parameters of a saved agent (``{"policy": state_dict, "policy.<net>.optimizer": state}``) with
+    version 0.1.0's names mapped to today's; today's parameters come back unchanged."""
+    upgraded = {_renamed(name): value for name, value in params.items()}
+    if "policy" in upgraded:
+        upgraded["policy"] = {_renamed(key): tensor for key, tensor in upgraded["policy"].items()}
+    return upgraded
+
 WARMUP_GOAL_DISTRIBUTIONS = ("uniform", "normal")
 
 
@@ -290,7 +321,7 @@ class HRL2E(HierarchicalAlgorithm):
             self.buffer_size, self.observation_space.shape[0], goal_dim, self.state_dim, act_dim, self.c, self.device
         )
         self.gate_replay_buffer = GateDatabase(
-            self.buffer_size, self.n_low_level_policies, self.policy.gates.layers[0].in_features if self.policy.gates else 1, self.device
+            self.buffer_size, self.n_low_level_policies, self.policy.gates.input_dim if self.policy.gates else 1, self.device
         )
         self._convert_train_freq()
         self._hierarchy_state: Optional[HierarchyState] = None
@@ -408,7 +439,7 @@ class HRL2E(HierarchicalAlgorithm):
             start = self._segment_states[0]
             final = self._segment_states[self._segment_length]
             score = gate_score(start[self.goal_indices], self._segment_goal, final[self.goal_indices])  # Eq. 14
-            features = self.policy.gate_features(th.as_tensor(start), th.as_tensor(self._segment_goal))
+            features = self.policy.gates.features(th.as_tensor(start), th.as_tensor(self._segment_goal))
             self.gate_replay_buffer.add(self._segment_member, features.numpy(), float(score))
 
     # ----- Algorithm 1, lines 20-28: training -----
@@ -417,10 +448,9 @@ class HRL2E(HierarchicalAlgorithm):
         progress = self._current_progress_remaining
         policy = self.policy
         critic_lr, actor_lr = self.lr_schedule(progress), self.actor_lr_schedule(progress)
-        for optimizer in (policy.high_level_critic.optimizer, policy.low_level_critic.optimizer):
-            update_learning_rate(optimizer, critic_lr)
-        for optimizer in (policy.high_level_actor.optimizer, policy.low_level_actor.optimizer):
-            update_learning_rate(optimizer, actor_lr)
+        for level in (policy.high_level, policy.low_level):
+            update_learning_rate(level.critic.optimizer, critic_lr)
+            update_learning_rate(level.actor.optimizer, actor_lr)
         if policy.gates is not None:
             update_learning_rate(policy.gates.optimizer, self.gate_lr_schedule(progress))
         self.logger.record("train/learning_rate", critic_lr)
@@ -461,79 +491,41 @@ class HRL2E(HierarchicalAlgorithm):
             rewards, dones = rewards.view(k, batch_size), dones.view(k, batch_size)
         return obs, actions, next_obs, rewards, dones
 
-    def _low_level_target(self, next_obs: th.Tensor, rewards: th.Tensor, dones: th.Tensor) -> tuple[th.Tensor, th.Tensor]:
-        """Eq. 12: ensemble-averaged clipped double-Q target, (K, B) or shared (B,); and the spread
-        (std over members) of the members' target min-Q."""
-        policy, k = self.policy, self.n_low_level_policies
-        if self.ensemble_target == "member_action":
-            next_actions = policy.low_level_actor_target(next_obs)  # (K, B, A): member j's action on its batch
-            noise = (th.randn_like(next_actions) * self.low_level_target_policy_noise).clamp(
-                -self.low_level_target_noise_clip, self.low_level_target_noise_clip
-            )
-            next_actions = (next_actions + noise).clamp(-1, 1)
-            per_member_obs = next_obs.expand(k, -1, -1) if next_obs.dim() == 2 else next_obs
-            batch = per_member_obs.shape[1]
-            inputs = th.cat([per_member_obs, next_actions], dim=-1).reshape(k * batch, -1)
-            q = policy.low_level_q(inputs, target=True).view(2, k, k, batch)  # twin, critic k, batch j, sample
-            min_q = q.min(dim=0).values  # (K critics, K batches, B)
-            target_q = min_q.mean(dim=0)  # Eq. 12: mean over the K members -> (K batches, B)
-            spread = min_q.std(dim=0, correction=0).mean()
-        else:
-            flat_obs = next_obs.reshape(-1, next_obs.shape[-1])  # (N, D) every member's batch
-            next_actions = policy.low_level_actor_target(flat_obs)  # (K, N, A): actor k on every batch
-            noise = (th.randn_like(next_actions) * self.low_level_target_policy_noise).clamp(
-                -self.low_level_target_noise_clip, self.low_level_target_noise_clip
-            )
-            next_actions = (next_actions + noise).clamp(-1, 1)
-            inputs = th.cat([flat_obs.expand(k, -1, -1), next_actions], dim=-1)
-            min_q = policy.low_level_q(inputs, target=True).min(dim=0).values  # (K critics, N)
-            target_q = min_q.mean(dim=0).view(next_obs.shape[:-1])  # Eq. 12: mean over the K members
-            spread = min_q.std(dim=0, correction=0).mean()
-        return rewards + (1 - dones) * self.gamma * target_q, spread
-
     def _train_low_level(self, batch_size: int) -> dict[str, float]:
         """One TD3 update of all K members together (Algorithm 1, lines 25-26)."""
-        policy, k = self.policy, self.n_low_level_policies
+        ensemble, k = self.policy.low_level, self.n_low_level_policies
         obs, actions, next_obs, rewards, dones = self._low_level_batch(batch_size)
         with th.no_grad():
-            target, spread = self._low_level_target(next_obs, rewards, dones)
-        current_q = policy.low_level_q(th.cat([obs, actions], dim=-1))  # (2, K, B)
-        # Eq. 2 per member and twin; summed over members so each member gets its own loss's gradient.
-        critic_loss = ((current_q - target) ** 2).mean(dim=-1).sum()
+            target, spread = ensemble.target(  # Eq. 12: ensemble-averaged clipped double-Q target
+                next_obs, rewards, dones, self.gamma, self.low_level_target_policy_noise, self.low_level_target_noise_clip,
+                self.ensemble_target,
+            )
+        critic_loss = ensemble.critic_loss(obs, actions, target)  # Eq. 2, per member and twin
         logs = {
-            "train/low/critic_loss": self._gradient_step(policy.low_level_critic, critic_loss, "low-level critic loss") / k,
+            "train/low/critic_loss": self._gradient_step(ensemble.critic, critic_loss, "low-level critic loss") / k,
             "train/low/q_spread": spread.item(),
         }
         if self._n_updates % self.policy_delay == 0:
-            per_member_obs = obs.expand(k, -1, -1) if obs.dim() == 2 else obs
-            pi = policy.low_level_actor(per_member_obs)  # (K, B, A)
-            with without_parameter_grads(policy.low_level_critic) as critic:
-                q1 = critic(th.cat([per_member_obs, pi], dim=-1), members=slice(0, k))  # (K, B, 1)
-            actor_loss = -q1.mean(dim=(1, 2)).sum()  # Eq. 3 for every member, summed over members
-            logs["train/low/actor_loss"] = self._gradient_step(policy.low_level_actor, actor_loss, "low-level actor loss") / k
-            self._soft_update(  # Eq. 4
-                (policy.low_level_critic, policy.low_level_critic_target), (policy.low_level_actor, policy.low_level_actor_target)
-            )
+            actor_loss = ensemble.actor_loss(obs)  # Eq. 3 for every member
+            logs["train/low/actor_loss"] = self._gradient_step(ensemble.actor, actor_loss, "low-level actor loss") / k
+            self._soft_update((ensemble.critic, ensemble.critic_target), (ensemble.actor, ensemble.actor_target))  # Eq. 4
         return logs
 
     def _train_gates(self) -> float:
         """Eq. 15: each gate regresses its own member's scores, on N' samples of its own database."""
         gates = self.policy.gates
-        data = self.gate_replay_buffer.sample(self.gate_batch_size)
-        predicted = gates(data.inputs)  # (K, N', 1)
-        per_gate = ((data.scores - predicted) ** 2).mean(dim=(1, 2))  # Eq. 15
-        loss = (per_gate * data.valid).sum()
-        return self._gradient_step(gates, loss, "gates loss") / max(1, int(data.valid.sum()))
+        loss, n_valid = gates.loss(self.gate_replay_buffer.sample(self.gate_batch_size))  # Eq. 15
+        return self._gradient_step(gates, loss, "gates loss") / max(1, n_valid)
 
     def _train_high_level(self, batch_size: int) -> dict[str, float]:
         """Off-policy correction (Eq. 11) of a mini-batch, then one TD3 update (Eq. 1-4) (lines 21-23)."""
-        policy = self.policy
+        policy, high = self.policy, self.policy.high_level
         self._n_high_level_updates += 1
         data = self.high_level_replay_buffer.sample(batch_size)
         u = self.correction_policy_index
         with th.no_grad():
             corrected = off_policy_correction(
-                lambda x: policy.low_level_actor(x, members=slice(u, u + 1))[0],
+                lambda x: policy.low_level.act(x, members=slice(u, u + 1))[0],
                 data.states,
                 data.actions,
                 data.mask,
@@ -543,27 +535,19 @@ class HRL2E(HierarchicalAlgorithm):
                 self.n_correction_candidates,
             )
             goals = corrected.goals / policy.goal_scale
-            next_goals = policy.high_level_actor_target(data.next_observations)[0]
-            noise = (th.randn_like(next_goals) * self.high_level_target_policy_noise).clamp(
-                -self.high_level_target_noise_clip, self.high_level_target_noise_clip
+            target = high.target(  # Eq. 1
+                data.next_observations, data.rewards.squeeze(-1), data.dones.squeeze(-1), self.gamma,
+                self.high_level_target_policy_noise, self.high_level_target_noise_clip,
             )
-            next_goals = (next_goals + noise).clamp(-1, 1)
-            next_q = policy.high_level_q(data.next_observations, next_goals, target=True).min(dim=0).values
-            target = data.rewards.squeeze(-1) + (1 - data.dones.squeeze(-1)) * self.gamma * next_q  # Eq. 1
-        current_q = policy.high_level_q(data.observations, goals)  # (2, B)
-        critic_loss = ((current_q - target) ** 2).mean(dim=-1).sum()  # Eq. 2 on the corrected goals
+        critic_loss = high.critic_loss(data.observations, goals, target)  # Eq. 2 on the corrected goals
         logs = {
-            "train/high/critic_loss": self._gradient_step(policy.high_level_critic, critic_loss, "high-level critic loss"),
+            "train/high/critic_loss": self._gradient_step(high.critic, critic_loss, "high-level critic loss"),
             "train/high/correction_changed": corrected.changed.float().mean().item(),
         }
         if self._n_high_level_updates % self.policy_delay == 0:
-            pi = policy.high_level_actor(data.observations)[0]
-            with without_parameter_grads(policy.high_level_critic) as critic:
-                actor_loss = -critic(th.cat([data.observations, pi], dim=-1), members=slice(0, 1)).mean()  # Eq. 3
-            logs["train/high/actor_loss"] = self._gradient_step(policy.high_level_actor, actor_loss, "high-level actor loss")
-            self._soft_update(  # Eq. 4
-                (policy.high_level_critic, policy.high_level_critic_target), (policy.high_level_actor, policy.high_level_actor_target)
-            )
+            actor_loss = high.actor_loss(data.observations)  # Eq. 3
+            logs["train/high/actor_loss"] = self._gradient_step(high.actor, actor_loss, "high-level actor loss")
+            self._soft_update((high.critic, high.critic_target), (high.actor, high.actor_target))  # Eq. 4
         return logs
 
     # ----- learning, saving, loading -----
@@ -608,9 +592,15 @@ class HRL2E(HierarchicalAlgorithm):
 
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
         names = ["policy"] + [
-            f"policy.{net}.optimizer"
-            for net in ("high_level_actor", "high_level_critic", "low_level_actor", "low_level_critic")
+            f"policy.{level}.{net}.optimizer" for level in ("high_level", "low_level") for net in ("actor", "critic")
         ]
         if self.n_low_level_policies > 1:
             names.append("policy.gates.optimizer")
         return names, []
+
+    def set_parameters(self, load_path_or_dict: Any, exact_match: bool = True, device: Union[th.device, str] = "auto") -> None:
+        """SB3's ``set_parameters``, also for parameters saved by version 0.1.0 (networks as policy
+        attributes ``high_level_actor``, ..., ``gates``), which are renamed to today's modules."""
+        if not isinstance(load_path_or_dict, dict):
+            _, load_path_or_dict, _ = load_from_zip_file(load_path_or_dict, device=device)
+        super().set_parameters(upgrade_v0_1_parameters(load_path_or_dict), exact_match, device)

@@ -1,6 +1,7 @@
-"""The networks of HRL2E: a high-level TD3, a ``LowLevelEnsemble`` of K TD3 members, and ``Gates``.
+"""The networks of HRL2E as the boxes of the paper's Fig. 1: a high-level TD3 (``HighLevelTD3``),
+a ``LowLevelEnsemble`` of K TD3 members, and ``Gates`` (K scoring networks), held by ``HRL2EPolicy``.
 
-Every network is a ``VectorizedMLP`` (stacked weights), so each level's forward/backward is one
+Every network is a ``VectorizedMLP`` (stacked weights), so each box's forward/backward is one
 batched matmul per layer whatever K is:
 
 - high level: actor ``(O) -> (G)`` (1 member), twin critics ``(O + G) -> 1`` (2 members);
@@ -8,6 +9,8 @@ batched matmul per layer whatever K is:
   ``[Q1 of members 0..K-1, Q2 of members 0..K-1]``;
 - Gates: K scoring networks ``G_k(x) -> 1`` (Eq. 13), ``x = (s, g)`` or ``(f(s), g)``.
 
+Each module computes its own equations (targets, losses, selection); the algorithm
+(``sb3_hrl2e.HRL2E``) samples the batches and decides what is updated when, as SB3's TD3 does.
 Actors work in normalised units (``[-1, 1]``); goals are fed to the low level in goal-space units
 (the HIRO convention); the high level's action is the normalised goal ``g / bound``.
 """
@@ -21,11 +24,184 @@ import torch as th
 from gymnasium import spaces
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import Schedule
+from torch import nn
 
+from sb3_hrl2e.common.buffers import GateSamples
 from sb3_hrl2e.common.goals import goal_transition
-from sb3_hrl2e.common.vectorized import VectorizedMLP, frozen_copy
+from sb3_hrl2e.common.vectorized import VectorizedMLP, frozen_copy, without_parameter_grads
 
 GATE_INPUTS = ("state", "position")
+ENSEMBLE_TARGETS = ("member_action", "own_action")
+
+
+def smoothed(actions: th.Tensor, noise_std: float, noise_clip: float) -> th.Tensor:
+    """TD3's target policy smoothing (Eq. 1): ``actions + clip(N(0, std), -clip, clip)``, kept in [-1, 1]."""
+    noise = (th.randn_like(actions) * noise_std).clamp(-noise_clip, noise_clip)
+    return (actions + noise).clamp(-1, 1)
+
+
+class HighLevelTD3(nn.Module):
+    """The high level pi^h with its twin critics Q^h_1, Q^h_2 and their targets (Algorithm 1, line 23).
+
+    :param obs_dim: O, the high-level observation size
+    :param goal_dim: G, the goal size (the high level's action, normalised to [-1, 1])
+    :param net_arch: hidden sizes
+    """
+
+    def __init__(self, obs_dim: int, goal_dim: int, net_arch: Sequence[int]):
+        super().__init__()
+        self.actor = VectorizedMLP(obs_dim, goal_dim, 1, net_arch, squash_output=True)
+        self.critic = VectorizedMLP(obs_dim + goal_dim, 1, 2, net_arch)
+        self.actor_target = frozen_copy(self.actor)
+        self.critic_target = frozen_copy(self.critic)
+
+    def act(self, obs: th.Tensor, target: bool = False) -> th.Tensor:
+        """Normalised goals pi^h(s): obs (B, O) -> (B, G)."""
+        return (self.actor_target if target else self.actor)(obs)[0]
+
+    def q(self, obs: th.Tensor, goal: th.Tensor, target: bool = False) -> th.Tensor:
+        """Twin Q values: obs (B, O), normalised goal (B, G) -> (2, B)."""
+        return (self.critic_target if target else self.critic)(th.cat([obs, goal], dim=-1)).squeeze(-1)
+
+    def target(self, next_obs: th.Tensor, rewards: th.Tensor, dones: th.Tensor, gamma: float,
+               noise_std: float, noise_clip: float) -> th.Tensor:
+        """Eq. 1: ``r + gamma (1 - done) min_i Q'_i(s', pi'(s') + clip(noise))``; (B,) from (B, O), (B,), (B,)."""
+        next_goals = smoothed(self.act(next_obs, target=True), noise_std, noise_clip)
+        return rewards + (1 - dones) * gamma * self.q(next_obs, next_goals, target=True).min(dim=0).values
+
+    def critic_loss(self, obs: th.Tensor, goals: th.Tensor, target: th.Tensor) -> th.Tensor:
+        """Eq. 2 for both twins, summed: goals (B, G) are the (corrected) high-level actions, target (B,)."""
+        return ((self.q(obs, goals) - target) ** 2).mean(dim=-1).sum()
+
+    def actor_loss(self, obs: th.Tensor) -> th.Tensor:
+        """Eq. 3: ``-mean Q_1(s, pi(s))``, backpropagated through a frozen critic."""
+        with without_parameter_grads(self.critic) as critic:
+            return -critic(th.cat([obs, self.act(obs)], dim=-1), members=slice(0, 1)).mean()
+
+
+class LowLevelEnsemble(nn.Module):
+    """K low-level TD3 members pi_k(s, g) with twin critics Q^k_1, Q^k_2 and their targets, stacked
+    (Sec. IV-B). Member k's inputs are ``(s, g)``; a batch is shared (B, D) or per member (K, B, D).
+
+    :param obs_dim: S + G, the low-level input size
+    :param action_dim: A
+    :param n_members: K
+    :param net_arch: hidden sizes
+    """
+
+    def __init__(self, obs_dim: int, action_dim: int, n_members: int, net_arch: Sequence[int]):
+        super().__init__()
+        self.n_members = n_members
+        self.actor = VectorizedMLP(obs_dim, action_dim, n_members, net_arch, squash_output=True)
+        self.critic = VectorizedMLP(obs_dim + action_dim, 1, 2 * n_members, net_arch)
+        self.actor_target = frozen_copy(self.actor)
+        self.critic_target = frozen_copy(self.critic)
+
+    def act(self, obs: th.Tensor, members: Optional[slice] = None, target: bool = False) -> th.Tensor:
+        """Every member's (or ``members``') normalised action: obs (B, S + G) or (K, B, S + G) -> (K', B, A)."""
+        return (self.actor_target if target else self.actor)(obs, members)
+
+    def act_with(self, obs: th.Tensor, member: th.Tensor) -> th.Tensor:
+        """The action of ``member[i]`` on ``obs[i]``: obs (n, S + G), member (n,) -> (n, A)."""
+        return self.act(obs)[member, th.arange(obs.shape[0], device=obs.device)]
+
+    def q(self, inputs: th.Tensor, target: bool = False) -> th.Tensor:
+        """Twin Q values of every member: inputs ``(s, g, a)`` shared (B, D) or per member (K, B, D)
+        -> (2, K, B), axis 0 = twin, axis 1 = member."""
+        critic = self.critic_target if target else self.critic
+        if inputs.dim() == 3:
+            inputs = inputs.repeat(2, 1, 1)  # member k's batch feeds both of its twins
+        return critic(inputs).view(2, self.n_members, -1)
+
+    def target(self, next_obs: th.Tensor, rewards: th.Tensor, dones: th.Tensor, gamma: float, noise_std: float,
+               noise_clip: float, reading: str = "member_action") -> tuple[th.Tensor, th.Tensor]:
+        """Eq. 12: ``r + gamma (1 - done) (1/K) sum_k min_i Q'^k_i(s', g', a')``, and the spread (std
+        over members) of the members' target min-Q.
+
+        ``reading="member_action"`` (authors' code): for member j's batch, ``a'`` is member j's
+        target action (with smoothing noise) and all K critics are averaged on it. ``"own_action"``:
+        each critic k is evaluated on its own target actor's action.
+
+        :param next_obs: ``(s', g')`` per member (K, B, D) or shared (B, D)
+        :param rewards: (K, B) or (B,)
+        :param dones: (K, B) or (B,)
+        :return: targets shaped like ``rewards``, and the spread (scalar)
+        """
+        k = self.n_members
+        if reading == "member_action":
+            next_actions = smoothed(self.act(next_obs, target=True), noise_std, noise_clip)  # (K, B, A): member j's action on its batch
+            per_member_obs = next_obs.expand(k, -1, -1) if next_obs.dim() == 2 else next_obs
+            batch = per_member_obs.shape[1]
+            inputs = th.cat([per_member_obs, next_actions], dim=-1).reshape(k * batch, -1)
+            min_q = self.q(inputs, target=True).view(2, k, k, batch).min(dim=0).values  # (K critics, K batches, B)
+            target_q = min_q.mean(dim=0)  # Eq. 12: mean over the K members -> (K batches, B)
+        else:
+            flat_obs = next_obs.reshape(-1, next_obs.shape[-1])  # (N, D) every member's batch
+            next_actions = smoothed(self.act(flat_obs, target=True), noise_std, noise_clip)  # (K, N, A): actor k on every batch
+            min_q = self.q(th.cat([flat_obs.expand(k, -1, -1), next_actions], dim=-1), target=True).min(dim=0).values  # (K, N)
+            target_q = min_q.mean(dim=0).view(next_obs.shape[:-1])  # Eq. 12: mean over the K members
+        return rewards + (1 - dones) * gamma * target_q, min_q.std(dim=0, correction=0).mean()
+
+    def critic_loss(self, obs: th.Tensor, actions: th.Tensor, target: th.Tensor) -> th.Tensor:
+        """Eq. 2 per member and twin, summed over members (so each member gets its own loss's gradient):
+        obs (K, B, S + G) or (B, S + G), actions like obs with A, target (K, B) or (B,)."""
+        return ((self.q(th.cat([obs, actions], dim=-1)) - target) ** 2).mean(dim=-1).sum()
+
+    def actor_loss(self, obs: th.Tensor) -> th.Tensor:
+        """Eq. 3 for every member, summed over members, through frozen critics: obs (K, B, D) or (B, D)."""
+        k = self.n_members
+        per_member_obs = obs.expand(k, -1, -1) if obs.dim() == 2 else obs
+        with without_parameter_grads(self.critic) as critic:
+            q1 = critic(th.cat([per_member_obs, self.act(per_member_obs)], dim=-1), members=slice(0, k))  # (K, B, 1)
+        return -q1.mean(dim=(1, 2)).sum()
+
+
+class Gates(nn.Module):
+    """Gates (Sec. IV-C): K scoring networks G_k, one per low-level member, predicting the member's
+    score (Eq. 14) for a goal at a state; the scheduling vector (Eq. 13) picks the member.
+
+    :param state_dim: S
+    :param goal_indices: positions of f(s) in the state
+    :param n_members: K
+    :param net_arch: hidden sizes
+    :param gate_input: ``"state"`` (paper: G_k(s, g)) or ``"position"`` (authors' code: G_k(f(s), g))
+    """
+
+    def __init__(self, state_dim: int, goal_indices: Sequence[int], n_members: int, net_arch: Sequence[int],
+                 gate_input: str = "state"):
+        super().__init__()
+        if gate_input not in GATE_INPUTS:
+            raise ValueError(f"gate_input must be one of {GATE_INPUTS}, got {gate_input!r}")
+        self.goal_indices = list(goal_indices)
+        self.gate_input = gate_input
+        self.n_members = n_members
+        base_dim = state_dim if gate_input == "state" else len(self.goal_indices)
+        self.input_dim = base_dim + len(self.goal_indices)
+        self.scorers = VectorizedMLP(self.input_dim, 1, n_members, net_arch)
+
+    def features(self, state: th.Tensor, goal: th.Tensor) -> th.Tensor:
+        """Gate input: ``(s, g)`` (paper) or ``(f(s), g)`` (authors' code); (..., D)."""
+        base = state if self.gate_input == "state" else state[..., self.goal_indices]
+        return th.cat([base, goal], dim=-1)
+
+    def forward(self, features: th.Tensor) -> th.Tensor:
+        """Eq. 13: the scheduling vector m = (G_1(x), .., G_K(x)): features (n, D) -> (K, n)."""
+        return self.scorers(features).squeeze(-1)
+
+    def select(self, state: th.Tensor, goal: th.Tensor, epsilon: float = 0.0) -> th.Tensor:
+        """Eq. 13's argmax member for each (s, g), or a uniformly random one with probability
+        ``epsilon`` (1 during the Gates' warm-up): state (n, S), goal (n, G) -> (n,) member indices."""
+        member = self(self.features(state, goal)).argmax(dim=0)
+        if epsilon > 0:
+            explore = th.rand(member.shape[0], device=member.device) < epsilon
+            member = th.where(explore, th.randint(0, self.n_members, member.shape, device=member.device), member)
+        return member
+
+    def loss(self, samples: GateSamples) -> tuple[th.Tensor, int]:
+        """Eq. 15: each gate regresses its own member's scores on N' samples of its own database;
+        summed over the gates that have data. Returns the loss and that number of gates."""
+        per_gate = ((samples.scores - self.scorers(samples.inputs)) ** 2).mean(dim=(1, 2))  # Eq. 15, (K,)
+        return (per_gate * samples.valid).sum(), int(samples.valid.sum())
 
 
 class HierarchyState(NamedTuple):
@@ -103,40 +279,31 @@ class HRL2EPolicy(BasePolicy):
         self._build(lr_schedule)
 
     def _build(self, lr_schedule: Schedule) -> None:
-        obs_dim = self.observation_space.shape[0]
-        act_dim = self.action_space.shape[0]
         goal_dim = len(self.goal_indices)
-        k = self.n_low_level_policies
         self.register_buffer("goal_scale", th.as_tensor(self.goal_bound, dtype=th.float32))
-        critic_lr = lr_schedule(1)
-
-        self.high_level_actor = VectorizedMLP(obs_dim, goal_dim, 1, self.net_arch, squash_output=True)
-        self.high_level_critic = VectorizedMLP(obs_dim + goal_dim, 1, 2, self.net_arch)
-        self.low_level_actor = VectorizedMLP(self.state_dim + goal_dim, act_dim, k, self.net_arch, squash_output=True)
-        self.low_level_critic = VectorizedMLP(self.state_dim + goal_dim + act_dim, 1, 2 * k, self.net_arch)
-        self.high_level_actor_target = frozen_copy(self.high_level_actor)
-        self.high_level_critic_target = frozen_copy(self.high_level_critic)
-        self.low_level_actor_target = frozen_copy(self.low_level_actor)
-        self.low_level_critic_target = frozen_copy(self.low_level_critic)
-
-        make = self.optimizer_class
-        kw = self.optimizer_kwargs
-        self.high_level_actor.optimizer = make(self.high_level_actor.parameters(), lr=self.actor_learning_rate, **kw)
-        self.high_level_critic.optimizer = make(self.high_level_critic.parameters(), lr=critic_lr, **kw)
-        self.low_level_actor.optimizer = make(self.low_level_actor.parameters(), lr=self.actor_learning_rate, **kw)
-        self.low_level_critic.optimizer = make(self.low_level_critic.parameters(), lr=critic_lr, **kw)
-
-        self.gates: Optional[VectorizedMLP] = None
+        self.high_level = HighLevelTD3(self.observation_space.shape[0], goal_dim, self.net_arch)
+        self.low_level = LowLevelEnsemble(self.state_dim + goal_dim, self.action_space.shape[0], self.n_low_level_policies, self.net_arch)
+        self.gates: Optional[Gates] = None
         if self.use_gates:
-            gate_dim = (self.state_dim if self.gate_input == "state" else goal_dim) + goal_dim
-            self.gates = VectorizedMLP(gate_dim, 1, k, self.net_arch)
+            self.gates = Gates(self.state_dim, self.goal_indices, self.n_low_level_policies, self.net_arch, self.gate_input)
+
+        make, kw, critic_lr = self.optimizer_class, self.optimizer_kwargs, lr_schedule(1)
+        for level in (self.high_level, self.low_level):
+            level.actor.optimizer = make(level.actor.parameters(), lr=self.actor_learning_rate, **kw)
+            level.critic.optimizer = make(level.critic.parameters(), lr=critic_lr, **kw)
+        if self.gates is not None:
             self.gates.optimizer = make(self.gates.parameters(), lr=self.gate_learning_rate, **kw)
+
+    @property
+    def trained_networks(self) -> list[nn.Module]:
+        """The networks with an optimizer (actors, critics, Gates), in a fixed order."""
+        nets = [self.high_level.actor, self.high_level.critic, self.low_level.actor, self.low_level.critic]
+        return nets + ([self.gates] if self.gates is not None else [])
 
     def set_training_mode(self, mode: bool) -> None:
         """Switch the trained networks to train/eval mode; target networks always stay in eval mode."""
-        for net in (self.high_level_actor, self.high_level_critic, self.low_level_actor, self.low_level_critic, self.gates):
-            if net is not None:
-                net.train(mode)
+        for net in self.trained_networks:
+            net.train(mode)
         self.training = mode
 
     @property
@@ -162,32 +329,11 @@ class HRL2EPolicy(BasePolicy):
         )
         return data
 
-    # ----- network evaluations used by the losses -----
-
-    def high_level_q(self, obs: th.Tensor, goal: th.Tensor, target: bool = False) -> th.Tensor:
-        """Twin high-level Q values: obs (B, O), normalised goal (B, G) -> (2, B)."""
-        critic = self.high_level_critic_target if target else self.high_level_critic
-        return critic(th.cat([obs, goal], dim=-1)).squeeze(-1)
-
-    def low_level_q(self, inputs: th.Tensor, target: bool = False) -> th.Tensor:
-        """Twin Q values of every member: inputs ``(s, g, a)`` shared (B, D) or per member (K, B, D)
-        -> (2, K, B), axis 0 = twin, axis 1 = member."""
-        critic = self.low_level_critic_target if target else self.low_level_critic
-        if inputs.dim() == 3:
-            inputs = inputs.repeat(2, 1, 1)  # member k's batch feeds both of its twins
-        return critic(inputs).view(2, self.n_low_level_policies, -1)
-
-    def gate_features(self, state: th.Tensor, goal: th.Tensor) -> th.Tensor:
-        """Gate input: ``(s, g)`` (paper) or ``(f(s), g)`` (authors' code); (..., D)."""
-        base = state if self.gate_input == "state" else state[..., self.goal_indices]
-        return th.cat([base, goal], dim=-1)
-
-    def select_member(self, state: th.Tensor, goal: th.Tensor) -> th.Tensor:
-        """Eq. 13: scheduling vector m = (G_1(s, g), .., G_K(s, g)); pick argmax. (n,) member indices."""
+    def select_member(self, state: th.Tensor, goal: th.Tensor, epsilon: float = 0.0) -> th.Tensor:
+        """Eq. 13 through the Gates (member 0 without them): (n,) member indices."""
         if self.gates is None:
             return th.zeros(state.shape[0], dtype=th.long, device=state.device)
-        scores = self.gates(self.gate_features(state, goal)).squeeze(-1)  # (K, n)
-        return scores.argmax(dim=0)
+        return self.gates.select(state, goal, epsilon)
 
     # ----- acting -----
 
@@ -245,21 +391,17 @@ class HRL2EPolicy(BasePolicy):
             elif random_goal:
                 new_goal = 2 * th.rand(n, len(self.goal_indices), device=device) - 1
             else:
-                new_goal = self.high_level_actor(obs)[0]
+                new_goal = self.high_level.act(obs)
                 new_goal = (new_goal + goal_noise * th.randn_like(new_goal)).clamp(-1, 1)
             new_goal = new_goal * self.goal_scale
-            new_member = self.select_member(s, new_goal)
-            if member_epsilon > 0:
-                explore = th.rand(n, device=device) < member_epsilon
-                new_member = th.where(explore, th.randint(0, k, (n,), device=device), new_member)
+            new_member = self.select_member(s, new_goal, member_epsilon)  # Eq. 13
             goal = th.where(new[:, None], new_goal, goal)
             member = th.where(new, new_member, member)
             steps_left = th.where(new, th.full_like(steps_left, self.c), steps_left)
         if random_action:
             action = 2 * th.rand(n, self.action_space.shape[0], device=device) - 1
         else:
-            every = self.low_level_actor(th.cat([s, goal], dim=-1))  # (K, n, A)
-            action = every[member, th.arange(n, device=device)]
+            action = self.low_level.act_with(th.cat([s, goal], dim=-1), member)
             action = (action + action_noise * th.randn_like(action)).clamp(-1, 1)
         new_state = HierarchyState(
             goal.cpu().numpy(), position.cpu().numpy(), member.cpu().numpy(), (steps_left - 1).cpu().numpy()
@@ -276,10 +418,8 @@ class HRL2EPolicy(BasePolicy):
         """
         obs = obs.float()
         s = obs[:, : self.state_dim]
-        goal = self.high_level_actor_target(obs)[0] * self.goal_scale
-        member = self.select_member(s, goal)  # Eq. 13
-        every = self.low_level_actor(th.cat([s, goal], dim=-1))  # (K, n, A)
-        return every[member, th.arange(obs.shape[0], device=obs.device)]
+        goal = self.high_level.act(obs, target=True) * self.goal_scale
+        return self.low_level.act_with(th.cat([s, goal], dim=-1), self.select_member(s, goal))  # Eq. 13
 
     def predict(
         self,
