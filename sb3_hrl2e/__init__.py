@@ -1,8 +1,12 @@
 """sb3-hrl2e: HRL2E, HIRO and HAC for Stable-Baselines3."""
 
-from sb3_hrl2e.hac import HAC
-from sb3_hrl2e.hiro import HIRO
-from sb3_hrl2e.hrl2e import HRL2E, HRL2EPolicy
+from sb3_hrl2e.common.triton_first import preload_triton
+
+preload_triton()  # before torch or a GL context can load triton's LLVM in the wrong order (see the module)
+
+from sb3_hrl2e.hac import HAC  # noqa: E402
+from sb3_hrl2e.hiro import HIRO  # noqa: E402
+from sb3_hrl2e.hrl2e import HRL2E, HRL2EPolicy  # noqa: E402
 
 __version__ = "0.1.0"
 

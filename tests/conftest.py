@@ -1,9 +1,31 @@
-"""Test settings: one torch thread (small nets run ~20x faster on these CPUs) and EGL rendering."""
+"""Test settings: one torch thread (small nets run ~20x faster on these CPUs), EGL rendering, and a
+GL-availability probe that runs in a subprocess, only when a test asks for it."""
 
+import functools
 import os
+import subprocess
+import sys
+
+import pytest
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 import torch  # noqa: E402
 
 torch.set_num_threads(1)
+
+GL_PROBE = "import mujoco; mujoco.Renderer(mujoco.MjModel.from_xml_string('<mujoco><worldbody/></mujoco>'), 16, 16).close()"
+
+
+@functools.lru_cache(maxsize=None)
+def gl_available() -> bool:
+    """Whether MuJoCo can create a GL context here (``MUJOCO_GL=egl`` needs Debian's libegl1),
+    tried in a subprocess so that collecting the tests creates no context in this process."""
+    return subprocess.run([sys.executable, "-c", GL_PROBE], capture_output=True, timeout=120).returncode == 0
+
+
+@pytest.fixture
+def needs_gl() -> None:
+    """Skip the test when MuJoCo cannot render here."""
+    if not gl_available():
+        pytest.skip("no OpenGL backend for MuJoCo (MUJOCO_GL=egl needs libegl1)")

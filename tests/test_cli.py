@@ -67,19 +67,8 @@ def test_evaluate_errors_name_the_accepted_values(saved_model):
         cli_main(["evaluate", str(saved_model), "--algo", "hrl2e", "--env", "AntMase"])
 
 
-def _has_gl():
-    try:
-        import mujoco
-
-        mujoco.Renderer(mujoco.MjModel.from_xml_string("<mujoco><worldbody/></mujoco>"), 16, 16).close()
-        return True
-    except Exception:
-        return False
-
-
-@pytest.mark.skipif(not _has_gl(), reason="no OpenGL backend for MuJoCo (MUJOCO_GL=egl needs libegl1)")
 @pytest.mark.parametrize("suffix", [".mp4", ".gif"])
-def test_video_writes_a_playable_file(saved_model, tmp_path, suffix):
+def test_video_writes_a_playable_file(saved_model, tmp_path, suffix, needs_gl):
     import imageio.v3 as iio
 
     out = tmp_path / f"episode{suffix}"
