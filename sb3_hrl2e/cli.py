@@ -56,24 +56,28 @@ def make_eval_env(env: str, max_episode_steps: Optional[int] = 500, **make_kwarg
 
 
 def latest_model(folder: str, algo: str, env: str, exp_id: int = 0, best: bool = False) -> Path:
-    """The zoo's model of run ``exp_id`` (0: the latest) of ``algo`` on ``env`` under ``folder``:
-    ``<folder>/<algo>/<env name>_<id>/<env name>.zip`` (``best_model.zip`` with ``best``)."""
+    """The zoo's model of run ``exp_id`` (0: the latest run that has one) of ``algo`` on ``env``
+    under ``folder``: ``<folder>/<algo>/<env name>_<id>/<env name>.zip`` (``best_model.zip`` with
+    ``best``). Run folders without that file (a run stopped early) are skipped."""
     import envs
     from sb3_hrl2e import zoo
 
     zoo.check_algo(algo)
     name = envs.resolve_env_id(env).replace("/", "-")
+    file_name = "best_model.zip" if best else f"{name}.zip"
     runs = {}
     for run in Path(folder, algo).glob(f"{name}_*"):
         suffix = run.name[len(name) + 1:]
-        if suffix.isdigit():
+        if suffix.isdigit() and (run / file_name).is_file():
             runs[int(suffix)] = run
     if not runs:
-        raise ValueError(f"no run of {algo} on {name} under {Path(folder, algo)}")
+        raise ValueError(f"no run of {algo} on {name} with a {file_name} under {Path(folder, algo)}: "
+                         f"train one with `sb3-hrl2e train --algo {algo} --env {env} -f {folder}`"
+                         + (" and --eval-freq (best_model.zip is written by evaluations)" if best else ""))
     exp_id = exp_id or max(runs)
     if exp_id not in runs:
-        raise ValueError(f"no run {exp_id} of {algo} on {name}: runs {sorted(runs)}")
-    return runs[exp_id] / ("best_model.zip" if best else f"{name}.zip")
+        raise ValueError(f"run {exp_id} of {algo} on {name} has no {file_name}; runs that have one: {sorted(runs)}")
+    return runs[exp_id] / file_name
 
 
 def _model_from_args(args: argparse.Namespace) -> tuple[Path, Optional[str], Optional[str]]:

@@ -35,7 +35,8 @@ def _pre_parser() -> argparse.ArgumentParser:
 
 def zoo_argv(argv: Sequence[str]) -> list[str]:
     """The zoo's ``train`` arguments for our launcher's ``argv``; raises ``ValueError`` for an
-    unknown algorithm, environment or hyperparameter key (naming the accepted ones)."""
+    unknown algorithm, environment or hyperparameter key, or a bad hyperparameter value (naming
+    the accepted ones), before the zoo creates a run folder."""
     import envs
     from sb3_hrl2e import zoo
 
@@ -43,14 +44,28 @@ def zoo_argv(argv: Sequence[str]) -> list[str]:
     zoo.check_algo(known.algo)
     env_id = envs.resolve_env_id(known.env)
     conf = known.conf_file or str(zoo.config_path(known.algo))
+    params = zoo.parse_params(known.hyperparams or [])
+    zoo.check_hyperparams(known.algo, params, where="-params")
     if conf.endswith((".yml", ".yaml")):
-        zoo.check_config_file(known.algo, conf)
+        _check_entry(known.algo, env_id, conf, params, known.hyperparams)
     out = [*rest, "--algo", known.algo, "--env", env_id, "--conf-file", conf]
     out += ["--gym-packages", "envs", *[p for p in known.gym_packages if p != "envs"]]
     if known.hyperparams:
-        zoo.check_hyperparams(known.algo, {item.split(":", 1)[0]: None for item in known.hyperparams}, where="-params")
         out += ["-params", *known.hyperparams]
     return out
+
+
+def _check_entry(algo: str, env_id: str, conf: str, params: dict, params_text: Optional[list[str]]) -> None:
+    """Check the keys of every entry of the YAML file ``conf`` and the values of the entry the zoo
+    will use for ``env_id`` (its own or ``default``) with ``-params`` on top."""
+    from sb3_hrl2e import zoo
+
+    config = zoo.check_config_file(algo, conf)
+    entry = zoo.entry_for(config, env_id)
+    where = f"{conf} [{env_id if env_id in config else 'default'}]"
+    if params_text:
+        where += f" with -params {' '.join(params_text)}"
+    zoo.check_values(algo, {**entry, **params}, where=where)
 
 
 def main(argv: Optional[Sequence[str]] = None) -> None:

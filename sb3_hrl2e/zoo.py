@@ -10,6 +10,7 @@ or ``pip install -e .`` reads it in place; a regular install ships it through se
 
 from __future__ import annotations
 
+import argparse
 import contextlib
 import difflib
 import inspect
@@ -133,6 +134,51 @@ def check_config_file(algo: str, path: str | Path) -> dict[str, dict[str, Any]]:
     return config
 
 
+def parse_params(items: Sequence[str]) -> dict[str, Any]:
+    """``-params key:value ...`` as the zoo reads them (rl_zoo3's ``StoreDict``: each value is
+    evaluated as Python); ``ValueError`` naming the item whose value does not evaluate."""
+    from rl_zoo3.utils import StoreDict
+
+    params: dict[str, Any] = {}
+    for item in items:
+        namespace = argparse.Namespace()
+        try:
+            StoreDict([], "params")(None, namespace, [item])
+        except Exception as error:  # eval of the user's text: any error is a bad value
+            raise ValueError(
+                f"-params {item!r}: the value after ':' must be a Python expression (strings quoted); "
+                f"{type(error).__name__}: {error}"
+            ) from None
+        params.update(namespace.params)
+    return params
+
+
+def constructor_kwargs(hyperparams: dict[str, Any]) -> dict[str, Any]:
+    """The constructor arguments the zoo makes of one entry: its own keys dropped, learning-rate
+    strings and numbers turned into schedules (its ``_preprocess_schedules``), ``policy_kwargs``
+    strings evaluated and dotted ``policy`` names imported."""
+    from rl_zoo3.exp_manager import ExperimentManager
+    from rl_zoo3.utils import get_class_by_name
+
+    kwargs = ExperimentManager._preprocess_schedules({k: v for k, v in hyperparams.items() if k not in ZOO_KEYS})
+    if isinstance(kwargs.get("policy_kwargs"), str):
+        kwargs["policy_kwargs"] = eval(kwargs["policy_kwargs"])
+    if isinstance(kwargs.get("policy"), str) and "." in kwargs["policy"]:
+        kwargs["policy"] = get_class_by_name(kwargs["policy"])
+    return kwargs
+
+
+def check_values(algo: str, hyperparams: dict[str, Any], where: str = "") -> None:
+    """Raise ``ValueError`` for a bad hyperparameter value: the constructor's own checks run on
+    what the zoo would pass (:func:`constructor_kwargs`), without an env or networks."""
+    algo_class = check_algo(algo)
+    prefix = f"bad hyperparameter value{' in ' + where if where else ''}: "
+    try:
+        algo_class(env=None, _init_setup_model=False, **constructor_kwargs(hyperparams))
+    except (ValueError, TypeError, SyntaxError, NameError) as error:
+        raise ValueError(prefix + str(error)) from None
+
+
 def register_algorithms() -> None:
     """Add :data:`ALGORITHMS` to ``rl_zoo3.ALGOS`` (one dict shared by ``rl_zoo3.train``,
     ``exp_manager``, ``enjoy`` and ``record_video``; the first four of them is also pointed at it)."""
@@ -169,9 +215,7 @@ def build_model(algo: str, env_id: str, hyperparams: dict[str, Any], **overrides
     check_hyperparams(algo, hyperparams)
     wrapper = get_wrapper_class(hyperparams)
     env_kwargs = hyperparams.get("env_kwargs") or {}
-    kwargs = {k: v for k, v in hyperparams.items() if k not in ZOO_KEYS}
-    if isinstance(kwargs.get("policy_kwargs"), str):
-        kwargs["policy_kwargs"] = eval(kwargs["policy_kwargs"])
+    kwargs = constructor_kwargs(hyperparams)
     env = gymnasium.make(envs.resolve_env_id(env_id), **env_kwargs)
     if wrapper is not None:
         env = wrapper(env)
@@ -186,11 +230,14 @@ __all__ = [
     "check_algo",
     "check_config_file",
     "check_hyperparams",
+    "check_values",
     "config_dir",
     "config_files",
     "config_path",
+    "constructor_kwargs",
     "entry_for",
     "load_config",
+    "parse_params",
     "register_algorithms",
 ]
 

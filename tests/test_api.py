@@ -72,6 +72,11 @@ def test_observation_without_torso_position_is_rejected():
         (dict(batch_size=2000, buffer_size=1000), r"batch_size \(2000\) must not exceed buffer_size \(1000\)"),
         (dict(ensemble_target="mean"), "ensemble_target must be one of"),
         (dict(gate_input="image"), "gate_input must be one of"),
+        (dict(learning_rate=-1e-3), r"learning_rate must be a finite number > 0 or a schedule \(callable\), got -0.001"),
+        (dict(tau=1.5), r"tau must be a number in \[0, 1\], got 1.5"),
+        (dict(learning_starts=-1), "learning_starts must be an integer >= 0, got -1"),
+        (dict(gate_epsilon=2.0), r"gate_epsilon must be a number in \[0, 1\], got 2.0"),
+        (dict(n_correction_candidates=1), "n_correction_candidates must be an integer >= 2, got 1"),
     ],
 )
 def test_bad_hyperparameters(kwargs, message):

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from sb3_hrl2e import HRL2E
+from sb3_hrl2e.cli import latest_model
 from sb3_hrl2e.cli import main as cli_main
 from sb3_hrl2e.plots import load_success_curves, plot_success
 
@@ -56,6 +57,19 @@ def saved_model(tmp_path_factory):
     path = tmp_path_factory.mktemp("model") / "hrl2e_antmaze.zip"
     HRL2E("AntMaze", policy_kwargs=dict(net_arch=[32, 32]), buffer_size=100, seed=0).save(path)
     return path
+
+
+def test_latest_run_lookup_skips_run_folders_without_a_model(saved_model, tmp_path):
+    runs = tmp_path / "logs" / "hrl2e"
+    (runs / "hrl2e-AntMaze-v0_1").mkdir(parents=True)
+    with pytest.raises(ValueError, match=r"no run of hrl2e on hrl2e-AntMaze-v0 with a hrl2e-AntMaze-v0.zip .*sb3-hrl2e train"):
+        latest_model(tmp_path / "logs", "hrl2e", "AntMaze")
+    (runs / "hrl2e-AntMaze-v0_2").mkdir()
+    shutil.copy(saved_model, runs / "hrl2e-AntMaze-v0_2" / "hrl2e-AntMaze-v0.zip")
+    (runs / "hrl2e-AntMaze-v0_3").mkdir()  # a run stopped before saving
+    assert latest_model(tmp_path / "logs", "hrl2e", "AntMaze") == runs / "hrl2e-AntMaze-v0_2" / "hrl2e-AntMaze-v0.zip"
+    with pytest.raises(ValueError, match=r"run 3 of hrl2e on hrl2e-AntMaze-v0 has no hrl2e-AntMaze-v0.zip; runs that have one: \[2\]"):
+        latest_model(tmp_path / "logs", "hrl2e", "AntMaze", exp_id=3)
 
 
 def test_evaluate_errors_name_the_accepted_values(saved_model):

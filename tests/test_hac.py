@@ -173,3 +173,17 @@ def test_learn_on_ant_tasks(env):
     expected = {"AntMaze": ([-4, -4], [20, 20]), "AntPush": ([-12, -4], [12, 20])}[env]
     np.testing.assert_allclose([low, high], expected)
     assert model.end_goal == {"AntMaze": [0.0, 16.0], "AntPush": [0.0, 19.0]}[env] and model.end_goal_threshold == 5.0
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        (dict(subgoal_test_rate=1.5), r"subgoal_test_rate must be a number in \[0, 1\], got 1.5"),
+        (dict(n_hindsight_goals=-1), "n_hindsight_goals must be an integer >= 0, got -1"),
+        (dict(high_level_q_bound=0.0), "high_level_q_bound must be a finite number > 0, got 0.0"),
+        (dict(end_goal_threshold=-1.0), "end_goal_threshold must be a finite number >= 0, got -1.0"),
+    ],
+)
+def test_bad_hyperparameters_name_the_key_value_and_accepted_range(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        HAC(None, _init_setup_model=False, **kwargs)

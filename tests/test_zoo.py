@@ -8,6 +8,7 @@ import yaml
 
 from sb3_hrl2e import train, zoo
 from sb3_hrl2e.cli import main as cli_main
+from tests.processes import run_python
 
 # tiny overrides so a build is fast; the YAML keys themselves are still checked
 TINY = dict(policy_kwargs="dict(net_arch=[32, 32])", buffer_size=100)
@@ -56,6 +57,35 @@ def test_yaml_key_typo_names_the_key_and_the_accepted_ones(tmp_path):
         train.main(["--algo", "hrl2e", "--env", DEFAULT_ENV, "--conf-file", str(conf)])
     with pytest.raises(SystemExit, match=r"'bach_size'.*batch_size"):
         train.main(["--algo", "hiro", "-params", "bach_size:10"])
+
+
+@pytest.mark.parametrize("where", ["yaml", "params"])
+def test_bad_value_stops_with_one_error_line_before_any_run_folder(where, tmp_path):
+    args = ["-m", "sb3_hrl2e.cli", "train", "--algo", "hrl2e", "--env", "AntMaze", "-f", "logs"]
+    if where == "yaml":
+        entry = {**zoo.load_config(zoo.config_path("hrl2e"))[DEFAULT_ENV], "n_low_level_policies": 0}
+        (tmp_path / "bad.yml").write_text(yaml.safe_dump({DEFAULT_ENV: entry}))
+        args += ["--conf-file", "bad.yml"]
+    else:
+        args += ["-params", "n_low_level_policies:0"]
+    result = run_python(args, tmp_path)
+    assert result.returncode != 0 and result.stdout == ""
+    (line,) = result.stderr.splitlines()
+    assert line.startswith("error: bad hyperparameter value in ") and ("bad.yml [hrl2e/AntMaze-v0]" in line) == (where == "yaml")
+    assert line.endswith("n_low_level_policies must be an integer >= 1, got 0")
+    assert not (tmp_path / "logs").exists()
+
+
+def test_unevaluable_params_value_names_the_item():
+    with pytest.raises(SystemExit, match=r"error: -params 'tau:abc': the value after ':' must be a Python expression"):
+        train.main(["--algo", "hrl2e", "-params", "tau:abc"])
+
+
+def test_unknown_env_error_is_the_only_output(tmp_path):
+    result = run_python(["-m", "sb3_hrl2e.cli", "train", "--env", "AntMase"], tmp_path)
+    assert result.returncode != 0 and result.stdout == ""
+    (line,) = result.stderr.splitlines()  # no gymnasium-robotics notice before it
+    assert line.startswith("error: Unknown environment 'AntMase'")
 
 
 def test_unknown_algo_and_env_name_the_accepted_ones():

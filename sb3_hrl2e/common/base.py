@@ -35,11 +35,45 @@ def check_positive_integers(**values: Any) -> None:
             raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
 
 
+def check_non_negative_integers(**values: Any) -> None:
+    """Raise ``ValueError`` naming the first argument that is not an integer >= 0."""
+    for name, value in values.items():
+        if not isinstance(value, (int, np.integer)) or value < 0:
+            raise ValueError(f"{name} must be an integer >= 0, got {value!r}")
+
+
+def _is_number(value: Any) -> bool:
+    """A finite int or float (not a bool)."""
+    return isinstance(value, (int, float, np.number)) and not isinstance(value, bool) and math.isfinite(value)
+
+
 def check_non_negative_numbers(**values: Any) -> None:
     """Raise ``ValueError`` naming the first argument that is not a finite number >= 0."""
     for name, value in values.items():
-        if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+        if not (_is_number(value) and value >= 0):
             raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
+
+
+def check_positive_numbers(**values: Any) -> None:
+    """Raise ``ValueError`` naming the first argument that is not a finite number > 0."""
+    for name, value in values.items():
+        if not (_is_number(value) and value > 0):
+            raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+
+
+def check_fractions(**values: Any) -> None:
+    """Raise ``ValueError`` naming the first argument that is not a number in [0, 1]."""
+    for name, value in values.items():
+        if not (_is_number(value) and 0 <= value <= 1):
+            raise ValueError(f"{name} must be a number in [0, 1], got {value!r}")
+
+
+def check_learning_rates(**values: Any) -> None:
+    """Raise ``ValueError`` naming the first argument that is neither a finite number > 0 nor a
+    schedule (a callable of the remaining progress)."""
+    for name, value in values.items():
+        if not (callable(value) or (_is_number(value) and value > 0)):
+            raise ValueError(f"{name} must be a finite number > 0 or a schedule (callable), got {value!r}")
 
 
 def goal_spec(env: VecEnv) -> tuple[int, list[int], list[float]]:
@@ -110,7 +144,11 @@ class HierarchicalAlgorithm(CheckedSaveLoadMixin, OffPolicyAlgorithm):
     ):
         """Check and store the TD3 settings both levels share, then build the env as SB3 does."""
         name = type(self).__name__
-        check_positive_integers(batch_size=batch_size, buffer_size=buffer_size, policy_delay=policy_delay)
+        check_positive_integers(batch_size=batch_size, buffer_size=buffer_size, policy_delay=policy_delay,
+                                stats_window_size=stats_window_size)
+        check_non_negative_integers(learning_starts=learning_starts)
+        check_learning_rates(learning_rate=learning_rate, actor_learning_rate=actor_learning_rate)
+        check_fractions(tau=tau, gamma=gamma)
         if batch_size > buffer_size:
             raise ValueError(f"batch_size ({batch_size}) must not exceed buffer_size ({buffer_size})")
         noises = dict(

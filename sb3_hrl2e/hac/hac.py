@@ -16,8 +16,11 @@ from stable_baselines3.common.utils import update_learning_rate
 from sb3_hrl2e.common.base import (
     HierarchicalAlgorithm,
     as_schedule,
+    check_fractions,
+    check_non_negative_integers,
     check_non_negative_numbers,
     check_positive_integers,
+    check_positive_numbers,
 )
 from sb3_hrl2e.common.vectorized import without_parameter_grads
 from sb3_hrl2e.hac.policies import HACPolicy, HACState
@@ -184,11 +187,13 @@ class HAC(HierarchicalAlgorithm):
         _init_setup_model: bool = True,
     ):
         check_positive_integers(c=c)
-        if not isinstance(n_hindsight_goals, (int, np.integer)) or n_hindsight_goals < 0:
-            raise ValueError(f"n_hindsight_goals must be an integer >= 0, got {n_hindsight_goals!r}")
-        if not 0 <= subgoal_test_rate <= 1:
-            raise ValueError(f"subgoal_test_rate must be in [0, 1], got {subgoal_test_rate!r}")
+        check_non_negative_integers(n_hindsight_goals=n_hindsight_goals)
+        check_fractions(subgoal_test_rate=subgoal_test_rate)
         check_non_negative_numbers(goal_threshold=goal_threshold)
+        if end_goal_threshold is not None:
+            check_non_negative_numbers(end_goal_threshold=end_goal_threshold)
+        if high_level_q_bound is not None:
+            check_positive_numbers(high_level_q_bound=high_level_q_bound)
         super().__init__(
             policy,
             env,

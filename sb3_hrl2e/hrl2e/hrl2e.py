@@ -16,6 +16,9 @@ from stable_baselines3.common.utils import update_learning_rate
 from sb3_hrl2e.common.base import (
     HierarchicalAlgorithm,
     as_schedule,
+    check_fractions,
+    check_learning_rates,
+    check_non_negative_integers,
     check_non_negative_numbers,
     check_positive_integers,
 )
@@ -24,7 +27,7 @@ from sb3_hrl2e.common.correction import off_policy_correction
 from sb3_hrl2e.common.goals import gate_score, goal_transition, intrinsic_reward
 from sb3_hrl2e.common.numerics import NonFiniteError
 from sb3_hrl2e.common.vectorized import without_parameter_grads
-from sb3_hrl2e.hrl2e.policies import HierarchyState, HRL2EPolicy
+from sb3_hrl2e.hrl2e.policies import GATE_INPUTS, HierarchyState, HRL2EPolicy
 
 SelfHRL2E = TypeVar("SelfHRL2E", bound="HRL2E")
 
@@ -155,11 +158,16 @@ class HRL2E(HierarchicalAlgorithm):
         self._check_arguments(
             n_low_level_policies=n_low_level_policies,
             c=c,
+            gate_learning_rate=gate_learning_rate,
             gate_batch_size=gate_batch_size,
+            high_level_reward_scale=high_level_reward_scale,
             correction_policy_index=correction_policy_index,
             ensemble_target=ensemble_target,
             n_correction_candidates=n_correction_candidates,
+            gate_input=gate_input,
+            gate_learning_starts=gate_learning_starts,
             gate_epsilon=gate_epsilon,
+            low_level_done_threshold=low_level_done_threshold,
         )
         super().__init__(
             policy,
@@ -205,25 +213,37 @@ class HRL2E(HierarchicalAlgorithm):
     def _check_arguments(
         n_low_level_policies: int,
         c: int,
+        gate_learning_rate: Union[float, Schedule],
         gate_batch_size: int,
+        high_level_reward_scale: float,
         correction_policy_index: int,
         ensemble_target: str,
         n_correction_candidates: int,
+        gate_input: str,
+        gate_learning_starts: int,
         gate_epsilon: float,
+        low_level_done_threshold: Optional[float],
     ) -> None:
         """Reject bad HRL2E hyperparameters before anything is built, naming what is accepted
         (the shared TD3 settings are checked by ``HierarchicalAlgorithm``)."""
         check_positive_integers(n_low_level_policies=n_low_level_policies, c=c, gate_batch_size=gate_batch_size)
-        if not 0 <= correction_policy_index < n_low_level_policies:
+        check_non_negative_integers(correction_policy_index=correction_policy_index, gate_learning_starts=gate_learning_starts)
+        if correction_policy_index >= n_low_level_policies:
             raise ValueError(
                 f"correction_policy_index must be in [0, n_low_level_policies - 1] = [0, {n_low_level_policies - 1}], "
                 f"got {correction_policy_index}"
             )
         if ensemble_target not in ENSEMBLE_TARGETS:
             raise ValueError(f"ensemble_target must be one of {ENSEMBLE_TARGETS}, got {ensemble_target!r}")
-        if n_correction_candidates < 2:
-            raise ValueError(f"n_correction_candidates must be >= 2, got {n_correction_candidates}")
-        check_non_negative_numbers(gate_epsilon=gate_epsilon)
+        if gate_input not in GATE_INPUTS:
+            raise ValueError(f"gate_input must be one of {GATE_INPUTS}, got {gate_input!r}")
+        if not isinstance(n_correction_candidates, (int, np.integer)) or n_correction_candidates < 2:
+            raise ValueError(f"n_correction_candidates must be an integer >= 2, got {n_correction_candidates!r}")
+        check_learning_rates(gate_learning_rate=gate_learning_rate)
+        check_fractions(gate_epsilon=gate_epsilon)
+        check_non_negative_numbers(high_level_reward_scale=high_level_reward_scale)
+        if low_level_done_threshold is not None:
+            check_non_negative_numbers(low_level_done_threshold=low_level_done_threshold)
 
     def _setup_model(self) -> None:
         self._setup_lr_schedule()
