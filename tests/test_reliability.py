@@ -1,5 +1,7 @@
 """Nothing is lost on interruption, resumed training starts from the checkpoint, bad files are refused."""
 
+import os
+import stat
 import subprocess
 import sys
 import textwrap
@@ -50,6 +52,23 @@ def _repo_root():
     import pathlib
 
     return pathlib.Path(__file__).resolve().parent.parent
+
+
+@pytest.mark.parametrize("umask, mode", [(0o022, 0o644), (0o027, 0o640)])
+def test_saved_files_get_the_mode_of_a_normal_write(umask, mode, tmp_path):
+    model = HRL2E(PointEnv(), **SMALL)
+    old_umask = os.umask(umask)
+    try:
+        model.save(tmp_path / "agent.zip")
+        model.save_replay_buffer(tmp_path / "buffers.pkl")
+        (tmp_path / "kept.zip").touch(mode=0o600)
+        model.save(tmp_path / "kept.zip")
+    finally:
+        os.umask(old_umask)
+    assert stat.S_IMODE((tmp_path / "agent.zip").stat().st_mode) == mode
+    assert stat.S_IMODE((tmp_path / "buffers.pkl").stat().st_mode) == mode
+    assert stat.S_IMODE((tmp_path / "kept.zip").stat().st_mode) == 0o600  # an existing file keeps its mode, as with open()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["agent.zip", "buffers.pkl", "kept.zip"]  # no temporary file left
 
 
 def test_resume_restores_weights_optimizers_buffers_and_counters(tmp_path):

@@ -17,7 +17,8 @@ from __future__ import annotations
 import json
 import os
 import pathlib
-import tempfile
+import secrets
+import stat
 import zipfile
 from typing import Any, BinaryIO, Callable, ClassVar, Union
 
@@ -45,9 +46,14 @@ def atomic_write(path: Union[PathLike, BinaryIO], suffix: str, write: Callable[[
         return
     final = _with_suffix(path, suffix)
     final.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{final.name}.", suffix=".tmp", dir=final.parent)
+    tmp = final.with_name(f".{final.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp")
+    # O_EXCL: a new file of our own; mode 0o666 minus the umask, as open(path, "wb") would create
+    # it (tempfile.mkstemp's files are 0o600); an existing target keeps its mode, as with open()
+    fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0), 0o666)
     try:
         with os.fdopen(fd, "wb") as file:
+            if final.exists():
+                os.chmod(tmp, stat.S_IMODE(final.stat().st_mode))
             write(file)
             file.flush()
             os.fsync(file.fileno())
