@@ -12,7 +12,9 @@ import envs
 
 ZERO_ACTION = np.zeros(8, dtype=np.float32)
 
-# Hand-copied from REFERENCE.md so that a wrong layout in envs/ fails these tests.
+# Hand-copied from HIRO's code (tensorflow/models research/efficient-hrl: environments/maze_env_utils.py
+# construct_maze, targets from context/configs/ant_maze.gin and ant_push_single.gin) so that a wrong
+# layout in envs/ fails these tests.
 EXPECTED = {
     "AntMaze": {
         "walls": ["11111", "1...1", "111.1", "1...1", "11111"],

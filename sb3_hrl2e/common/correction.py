@@ -4,7 +4,9 @@ A stored high-level transition carries the states ``s_t .. s_{t+c}`` and low-lev
 ``a_t .. a_{t+c-1}`` of its segment. Before each high-level update its goal is replaced by the
 candidate that makes the stored actions most likely under the current low-level policy ``pi_u``.
 
-Candidates (REFERENCE.md, the HIRO/HRL2E code): the original goal, the achieved displacement
+Candidates (HIRO paper, Nachum et al. 2018, arXiv:1805.08296, Sec. 3.3; HRL2E paper, Sec. IV-A;
+the scale and clipping from HIRO's code, tensorflow/models research/efficient-hrl ``agent.py``,
+``InverseDynamics.sample`` with ``sc=0.5``): the original goal, the achieved displacement
 ``f(s_{t+c}) - f(s_t)``, and ``n_candidates - 2`` samples from ``N(f(s_{t+c}) - f(s_t),
 (0.5 * bound)^2)``, everything clipped to the goal range ``[-bound, bound]``. Each candidate is
 carried along the segment with the goal transition (Eq. 5), which telescopes to

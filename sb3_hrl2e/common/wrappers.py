@@ -10,7 +10,9 @@ import envs
 from sb3_hrl2e.common import goals
 
 DICT_KEYS = ("observation", "achieved_goal", "desired_goal")
-# Subgoal range as a multiple of the maze cell size: +-10 for HIRO's 8-unit cells (REFERENCE.md).
+# Subgoal range as a multiple of the maze cell size: +-10 for HIRO's 8-unit cells (HIRO code,
+# tensorflow/models research/efficient-hrl: CONTEXT_RANGE_MIN/MAX = -10/10 in context/configs/hiro_xy.gin,
+# maze_size_scaling=8 in environments/maze_env.py).
 SUBGOAL_BOUND_PER_CELL = 1.25
 
 

@@ -34,7 +34,8 @@ from sb3_hrl2e.hac.transitions import (
 
 SelfHAC = TypeVar("SelfHAC", bound="HAC")
 
-# gymnasium-robotics mazes count success within 0.45 of the desired goal (REFERENCE.md).
+# gymnasium-robotics mazes count success within 0.45 of the desired goal
+# (gymnasium_robotics/envs/maze/maze_v4.py, ``compute_terminated``).
 ROBOTICS_MAZE_SUCCESS_DISTANCE = 0.45
 
 

@@ -39,7 +39,9 @@ class HRL2E(HierarchicalAlgorithm):
     of K TD3 members reaching them, one member per goal chosen by ``Gates``.
 
     Paper: "HRL2E: Hierarchical Reinforcement Learning with Low-level Ensemble", Qin, Wang, Chen,
-    IJCNN 2022 (``shared/seed/HRL2E-paper.txt``); HIRO: Nachum et al. 2018, https://arxiv.org/abs/1805.08296.
+    IJCNN 2022 (equations and sections below are the paper's); the authors' code is
+    https://github.com/qin-you/HRL2E (cited at commit 8bc8424, the last with K = 3 and Gates);
+    HIRO: Nachum et al. 2018, https://arxiv.org/abs/1805.08296.
 
     One environment step (``_sample_action`` + ``_store_transition``) is Algorithm 1, lines 2-18;
     one ``train()`` call is lines 20-28 for the low level and the Gates (every step) and, every c
@@ -65,7 +67,10 @@ class HRL2E(HierarchicalAlgorithm):
       code); Algorithm 1's ``clip(N(0, sigma), -d, d)`` on the goal noise is not applied.
 
     Noise is expressed relative to each space's half-range (actions and goals are normalised to
-    [-1, 1]); the defaults are REFERENCE.md's absolute values divided by the bound:
+    [-1, 1]); the defaults are these absolute values divided by the bound (exploration std 1 on
+    both levels: HIRO code, research/efficient-hrl ``configs/base_uvf.gin`` and
+    ``context/configs/hiro_xy.gin``; smoothing 0.2 clipped at 0.5: TD3's defaults, as in the
+    authors' ``train_param_hiro.csv``):
     low-level exploration std 1 on the +-30 actuators -> 1/30, target smoothing std 0.2 and clip 0.5
     -> 0.2/30 and 0.5/30; high-level exploration std 1 on the +-10 goal range -> 0.1, smoothing
     0.2 and clip 0.5 -> 0.02 and 0.05.
