@@ -1,10 +1,12 @@
-"""The ``sb3-hrl2e`` command: ``train`` (rl-zoo launcher), ``evaluate``, ``plot``, ``video``.
+"""sb3-hrl2e: train (the rl-zoo launcher), evaluate, plot and video for HRL2E, HIRO and HAC.
 
-    sb3-hrl2e train --algo hrl2e --env hrl2e/AntMaze-v0 -n 10000 --progress
-    sb3-hrl2e evaluate logs/hrl2e/hrl2e-AntMaze-v0_1/hrl2e-AntMaze-v0.zip -n 20
-    sb3-hrl2e evaluate --algo hrl2e --env hrl2e/AntMaze-v0 -f logs      # the latest zoo run
+    sb3-hrl2e train --algo hrl2e --env hrl2e/AntMaze-v0 -n 10000 --eval-freq 5000 --eval-episodes 2 --progress
+    sb3-hrl2e evaluate --algo hrl2e --env hrl2e/AntMaze-v0 -f logs -n 5            # the latest zoo run
+    sb3-hrl2e evaluate logs/hrl2e/hrl2e-AntMaze-v0_1/hrl2e-AntMaze-v0.zip -n 20     # or a given .zip
     sb3-hrl2e plot -f logs --env hrl2e/AntMaze-v0 --algos hrl2e hiro -o docs/fig3_antmaze
-    MUJOCO_GL=egl sb3-hrl2e video logs/hrl2e/hrl2e-AntMaze-v0_1/hrl2e-AntMaze-v0.zip -o antmaze.mp4
+    MUJOCO_GL=egl sb3-hrl2e video --algo hrl2e --env hrl2e/AntMaze-v0 -f logs -o antmaze.mp4
+
+sb3-hrl2e train --help lists the training options.
 """
 
 from __future__ import annotations
@@ -127,17 +129,20 @@ def evaluate(path: str | os.PathLike, algo: Optional[str] = None, env: Optional[
 
 def video(path: str | os.PathLike, out: str, algo: Optional[str] = None, env: Optional[str] = None,
           n_steps: int = 500, seed: int = 0, fps: int = 30) -> int:
-    """Record one deterministic episode of a saved model with the target and subgoal markers."""
+    """Record one deterministic episode of a saved model with the target and subgoal markers;
+    returns the number of frames the written file holds."""
     os.environ.setdefault("MUJOCO_GL", "egl")
-    from sb3_hrl2e.video import record_episode
+    from sb3_hrl2e.video import count_frames, record_episode
 
     path = Path(path)
     algo, model = load_model(path, algo)
     env = env or _infer_env(path)
     render_env = make_eval_env(env, n_steps, render_mode="rgb_array")
-    n_frames = record_episode(model, render_env, out, n_steps=n_steps, seed=seed, fps=fps)
+    n_rendered = record_episode(model, render_env, out, n_steps=n_steps, seed=seed, fps=fps)
     render_env.close()
-    print(f"wrote {out} ({n_frames} frames)")
+    n_frames = count_frames(out)
+    merged = f"; {n_rendered} rendered, identical consecutive frames merged" if n_frames != n_rendered else ""
+    print(f"wrote {out} ({n_frames} frames{merged})")
     return n_frames
 
 

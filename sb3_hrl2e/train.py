@@ -1,17 +1,19 @@
-"""rl-baselines3-zoo's ``train`` with HRL2E and HIRO registered and our configs as the default.
+"""sb3-hrl2e train: rl-baselines3-zoo's train with our algorithms (HRL2E, HIRO, HAC) and configs.
 
-    python -m sb3_hrl2e.train --algo hrl2e --env hrl2e/AntMaze-v0 --seed 0 -n 200000 \
-        --eval-freq 10000 --eval-episodes 20 --save-freq 100000 --progress
+    sb3-hrl2e train --algo hrl2e --env hrl2e/AntMaze-v0 -n 10000 --eval-freq 5000 --eval-episodes 2 --progress
+    python -m sb3_hrl2e.train --algo hiro --env AntPush --seed 0 --eval-freq 10000 --eval-episodes 20
 
-Every option of ``python -m rl_zoo3.train`` works (``-i`` to continue, ``-params`` overrides,
-``--tensorboard-log``, ``-optimize``, ...). What this launcher adds before handing over:
+Every option of the zoo's train works (listed below: -i to continue a run, -params key:value
+overrides, --tensorboard-log, --save-freq, -optimize, ...). What this launcher adds:
 
-- ``--algo`` defaults to ``hrl2e`` and must be one of :data:`sb3_hrl2e.zoo.ALGORITHMS`;
-- ``--env`` (default ``hrl2e/AntMaze-v0``) goes through :func:`envs.resolve_env_id`, so short names
-  (``AntMaze``, ``AntMaze-v0``) and gymnasium-robotics ids work; the zoo names the run folder
-  ``logs/<algo>/<env id with / replaced by ->_<run>/``, e.g. ``logs/hrl2e/hrl2e-AntMaze-v0_1/``;
-- ``--conf-file`` defaults to ``zoo_configs/<algo>.yml``, ``--gym-packages`` always includes ``envs``;
-- every key of the config file and of ``-params`` is checked against the algorithm's constructor.
+- --algo: hrl2e (HRL2E, the default), hiro (HIRO) or hac (HAC);
+- --env (default hrl2e/AntMaze-v0): a short name (AntMaze, AntPush, AntMaze-v0), a full id, or a
+  gymnasium-robotics id (AntMaze_UMaze-v5, PointMaze_UMaze-v3); runs go to
+  logs/<algo>/<env id with / replaced by ->_<run>/, e.g. logs/hrl2e/hrl2e-AntMaze-v0_1/;
+- --conf-file defaults to zoo_configs/<algo>.yml, and --gym-packages always includes envs;
+- every key and value of the config entry and of -params is checked before a run folder is made;
+- evaluation logs (evaluations.npz, read by sb3-hrl2e plot, and best_model.zip) are written every
+  --eval-freq steps, with --eval-episodes episodes each.
 """
 
 from __future__ import annotations
@@ -84,7 +86,7 @@ def main(argv: Optional[Sequence[str]] = None) -> None:
     zoo.register_algorithms()
     import rl_zoo3.train
 
-    with zoo.zoo_argv("sb3_hrl2e.train", new_argv):
+    with zoo.zoo_argv("sb3-hrl2e train", new_argv):
         rl_zoo3.train.train()
 
 

@@ -19,20 +19,29 @@ def _target_xy(env: Any) -> np.ndarray | None:
     return None
 
 
+def count_frames(path: str | os.PathLike) -> int:
+    """The frames ``path`` holds, read back one at a time (a GIF writer merges identical
+    consecutive frames, so this can be fewer than were rendered)."""
+    import imageio.v3 as iio
+
+    return sum(1 for _ in iio.imiter(path))
+
+
 def record_episode(model: Any, env: Any, out: str | os.PathLike, n_steps: int = 500, seed: int = 0, fps: int = 30,
                    deterministic: bool = True) -> int:
     """Play up to ``n_steps`` steps of ``model`` on ``env`` (a ``GoalConditionedAntWrapper`` made with
-    ``render_mode="rgb_array"``), draw the markers and write the frames to ``out`` (``.mp4`` or
-    ``.gif``, by suffix). Returns the number of frames."""
+    ``render_mode="rgb_array"``) with a progress bar, draw the markers and write the frames to
+    ``out`` (``.mp4`` or ``.gif``, by suffix). Returns the number of frames rendered."""
     import imageio
     import mujoco
+    from tqdm import tqdm
 
     viewer = env.unwrapped.mujoco_renderer._get_viewer("rgb_array")
     radius = 0.08 * float(env.goal_space.high[0])  # 0.8 on the HIRO tasks (goal range +-10)
     target = _target_xy(env)
     obs, _ = env.reset(seed=seed)
     state, start, frames = None, np.ones(1, dtype=bool), []
-    for _ in range(n_steps):
+    for _ in tqdm(range(n_steps), desc=f"recording {os.fspath(out)}", unit="step"):
         action, state = model.predict(obs[None], state=state, episode_start=start, deterministic=deterministic)
         start = np.zeros(1, dtype=bool)
         if target is not None:

@@ -180,8 +180,9 @@ def check_values(algo: str, hyperparams: dict[str, Any], where: str = "") -> Non
 
 
 def register_algorithms() -> None:
-    """Add :data:`ALGORITHMS` to ``rl_zoo3.ALGOS`` (one dict shared by ``rl_zoo3.train``,
-    ``exp_manager``, ``enjoy`` and ``record_video``; the first four of them is also pointed at it)."""
+    """Add :data:`ALGORITHMS` to ``rl_zoo3.ALGOS``, and point the zoo modules our launchers run
+    (``rl_zoo3.utils``, ``train``, ``exp_manager``, ``enjoy``; ``record_video`` reads
+    ``rl_zoo3.utils.ALGOS``) at a dict of only ours, so their ``--algo`` choices are ours."""
     import rl_zoo3
     import rl_zoo3.enjoy
     import rl_zoo3.exp_manager
@@ -189,8 +190,9 @@ def register_algorithms() -> None:
     import rl_zoo3.utils
 
     rl_zoo3.ALGOS.update(ALGORITHMS)
+    ours = dict(ALGORITHMS)
     for module in (rl_zoo3.utils, rl_zoo3.train, rl_zoo3.exp_manager, rl_zoo3.enjoy):
-        module.ALGOS = rl_zoo3.ALGOS
+        module.ALGOS = ours
 
 
 def entry_for(config: dict[str, dict[str, Any]], env_id: str) -> dict[str, Any]:

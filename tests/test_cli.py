@@ -10,6 +10,7 @@ from sb3_hrl2e import HRL2E
 from sb3_hrl2e.cli import latest_model
 from sb3_hrl2e.cli import main as cli_main
 from sb3_hrl2e.plots import load_success_curves, plot_success
+from sb3_hrl2e.video import count_frames
 
 
 def _write_logs(folder, algo, env_name, seed, rates, episodes=4):
@@ -82,13 +83,24 @@ def test_evaluate_errors_name_the_accepted_values(saved_model):
 
 
 @pytest.mark.parametrize("suffix", [".mp4", ".gif"])
-def test_video_writes_a_playable_file(saved_model, tmp_path, suffix, needs_gl):
+def test_video_writes_a_playable_file(saved_model, tmp_path, suffix, needs_gl, capsys):
     import imageio.v3 as iio
 
     out = tmp_path / f"episode{suffix}"
     cli_main(["video", str(saved_model), "--algo", "hrl2e", "--env", "AntMaze", "-n", "12", "-o", str(out)])
     frames = iio.imread(out)
     assert frames.shape[0] == 12 and frames.shape[-1] == 3 and frames.std() > 0
+    printed = capsys.readouterr()
+    assert f"wrote {out} (12 frames)" in printed.out and "recording" in printed.err  # tqdm's bar
+
+
+def test_frame_count_is_what_the_file_holds(tmp_path):
+    import imageio
+
+    frames = [np.zeros((8, 8, 3), np.uint8)] * 5 + [np.full((8, 8, 3), 255, np.uint8)]
+    imageio.mimsave(tmp_path / "merged.gif", frames, duration=33, loop=0)
+    imageio.mimsave(tmp_path / "all.mp4", frames, fps=30, macro_block_size=1)
+    assert count_frames(tmp_path / "merged.gif") == 2 and count_frames(tmp_path / "all.mp4") == 6
 
 
 @pytest.mark.skipif(shutil.which("sb3-hrl2e") is None, reason="package not installed (pip install -e .)")

@@ -88,6 +88,15 @@ def test_unknown_env_error_is_the_only_output(tmp_path):
     assert line.startswith("error: Unknown environment 'AntMase'")
 
 
+def test_train_help_is_plain_text_naming_our_three_algorithms(capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        train.main(["--help"])
+    assert exit_info.value.code == 0
+    out = capsys.readouterr().out
+    assert all(name in out for name in ("HRL2E", "HIRO", "HAC")) and "--algo {hrl2e,hiro,hac}" in out
+    assert not any(markup in out for markup in ("``", ":data:", ":func:"))
+
+
 def test_unknown_algo_and_env_name_the_accepted_ones():
     with pytest.raises(SystemExit, match=r"'td4'.*'hiro', 'hrl2e'"):
         train.main(["--algo", "td4", "--env", DEFAULT_ENV])
