@@ -70,7 +70,11 @@ def plot_success(
         drawn.append(algo)
     if not drawn:
         plt.close(fig)
-        raise FileNotFoundError(f"no evaluation logs for any of {list(algos)} on {env_id} under {folder}")
+        raise FileNotFoundError(
+            f"no evaluation logs for any of {list(algos)} on {env_id} under {folder}: the zoo writes "
+            f"evaluations.npz only when training evaluates, e.g. `sb3-hrl2e train --algo {algos[0]} --env {env_id} "
+            f"-f {folder} --eval-freq 5000 --eval-episodes 2` (an evaluation every 5000 steps)"
+        )
     ax.set_xlabel("environment steps")
     ax.set_ylabel("success rate")
     ax.set_ylim(-0.02, 1.02)

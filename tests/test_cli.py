@@ -49,7 +49,7 @@ def test_plot_command(logs, tmp_path, capsys):
     assert (tmp_path / "p.png").is_file() and (tmp_path / "p.svg").is_file()
     with pytest.raises(SystemExit, match=r"'td3'.*'hiro', 'hrl2e'"):
         cli_main(["plot", "-f", str(logs), "--algos", "td3"])
-    with pytest.raises(SystemExit, match="no evaluation logs"):
+    with pytest.raises(SystemExit, match=r"no evaluation logs .*only when training evaluates.*--eval-freq 5000"):
         cli_main(["plot", "-f", str(tmp_path / "empty"), "--algos", "hrl2e"])
 
 

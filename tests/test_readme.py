@@ -1,0 +1,98 @@
+"""The README is a path a newcomer walks: its commands, parsed from README.md, run in order on what
+the one before wrote (with a tiny step count), and .ci/run installs what its test line installs."""
+
+import re
+import shlex
+
+import numpy as np
+import pytest
+
+from sb3_hrl2e import enjoy, train
+from sb3_hrl2e.cli import build_parser
+from sb3_hrl2e.cli import main as cli_main
+from tests.conftest import gl_available
+from tests.processes import ROOT
+from tests.test_zoo import GATE_PARAMS, TINY_PARAMS
+
+TEST_LINE = 'pip install -e ".[test]" && pytest'
+# (option, value) replacements that make each command tiny; each option must be in the README's command
+TINY = {
+    "train": {"-n": "200", "--eval-freq": "100", "--eval-episodes": "1"},
+    "evaluate": {"-n": "1"},
+}
+# options appended to each command: short episodes and small networks
+EXTRA = {
+    "train": ["--num-threads", "1", "--env-kwargs", "max_episode_steps:100", "--eval-env-kwargs", "max_episode_steps:20",
+              "-params", *TINY_PARAMS, *GATE_PARAMS],
+    "evaluate": ["--max-episode-steps", "20"],
+    "video": ["-n", "12"],
+}
+
+
+def bash_blocks(text):
+    """The commands of each ```bash block of ``text``: continuation lines joined, blank lines dropped."""
+    blocks = re.findall(r"```bash\n(.*?)```", text, flags=re.S)
+    return [[line.strip() for line in block.replace("\\\n", " ").splitlines() if line.strip()] for block in blocks]
+
+
+def split_command(command):
+    """``(environment assignments, argv)`` of one shell command line, comments dropped."""
+    words = shlex.split(command, comments=True)
+    env = dict(word.split("=", 1) for word in words if re.fullmatch(r"[A-Z_]+=\S*", word))
+    return env, words[len(env):]
+
+
+def shrink(argv):
+    """``sb3-hrl2e <sub> ...`` with the README's values for TINY replaced and EXTRA appended."""
+    sub, argv = argv[1], list(argv[2:])
+    for option, value in TINY.get(sub, {}).items():
+        assert option in argv, f"the README's `sb3-hrl2e {sub}` has no {option}"
+        argv[argv.index(option) + 1] = value
+    return [sub, *argv, *EXTRA.get(sub, [])]
+
+
+README = (ROOT / "README.md").read_text()
+WALK = bash_blocks(README)[0]
+
+
+def test_the_walk_installs_the_zoo_extra_first_and_ends_with_the_test_line():
+    assert WALK[0] == 'pip install -e ".[zoo]"' and WALK[-1] == TEST_LINE
+    assert [split_command(c)[1][1] for c in WALK[1:-1]] == ["train", "evaluate", "plot", "video"]
+
+
+def test_the_readme_walk_runs_in_order(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    for command in WALK[1:-1]:
+        env, argv = split_command(command)
+        if argv[1] == "video" and not gl_available():
+            continue
+        for name, value in env.items():
+            monkeypatch.setenv(name, value)
+        cli_main(shrink(argv))
+    run = tmp_path / "logs" / "hrl2e" / "hrl2e-AntMaze-v0_1"
+    assert {"hrl2e-AntMaze-v0.zip", "best_model.zip", "evaluations.npz", "hrl2e-AntMaze-v0.evaluation.json"} <= {
+        p.name for p in run.iterdir()}
+    with np.load(run / "evaluations.npz") as data:
+        assert list(data["timesteps"]) == [100, 200] and data["successes"].shape == (2, 1)
+    assert (tmp_path / "antmaze_success.png").is_file() and (tmp_path / "antmaze_success.svg").is_file()
+    out = capsys.readouterr().out
+    assert "success rate" in out and "wrote antmaze_success.png" in out
+    if gl_available():
+        assert "wrote antmaze.gif (" in out and (tmp_path / "antmaze.gif").stat().st_size > 0
+
+
+@pytest.mark.parametrize("command", [c for block in bash_blocks(README) for c in block if "sb3" in c])
+def test_every_readme_command_parses(command):
+    _, argv = split_command(command.replace("$algo", "hiro").replace("$seed", "0"))
+    if argv[:3] == ["python", "-m", "sb3_hrl2e.enjoy"]:
+        enjoy.zoo_argv(argv[3:])
+    elif argv[1] == "train":
+        train.zoo_argv(argv[2:])
+    else:
+        build_parser().parse_args(argv[1:])
+
+
+def test_ci_installs_exactly_the_readme_test_line():
+    lines = [line.strip() for line in (ROOT / ".ci" / "run").read_text().splitlines()]
+    installs = [line for line in lines if "pip " in line and not line.startswith("#")]
+    assert installs == [TEST_LINE] and TEST_LINE in bash_blocks(README)[0]
