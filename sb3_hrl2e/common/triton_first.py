@@ -49,11 +49,15 @@ def llvm_in_global_scope() -> bool:
 
 
 def preload_triton() -> None:
-    """Load libtriton unless triton is absent, already imported, or the platform has no ``dlopen`` flags."""
+    """Load libtriton unless triton is absent, already imported, or the platform has no ``dlopen``
+    flags; a library that does not load is left to triton's own import (torch handles its failure)."""
     if "triton" in sys.modules or not hasattr(os, "RTLD_DEEPBIND"):
         return
     path = _libtriton_path()
     if path is None:
         return
     mode = os.RTLD_LOCAL | (os.RTLD_DEEPBIND if llvm_in_global_scope() else 0)
-    ctypes.CDLL(os.fspath(path), mode=mode)
+    try:
+        ctypes.CDLL(os.fspath(path), mode=mode)
+    except OSError:
+        pass
