@@ -154,17 +154,25 @@ def parse_params(items: Sequence[str]) -> dict[str, Any]:
 
 
 def constructor_kwargs(hyperparams: dict[str, Any]) -> dict[str, Any]:
-    """The constructor arguments the zoo makes of one entry: its own keys dropped, learning-rate
-    strings and numbers turned into schedules (its ``_preprocess_schedules``), ``policy_kwargs``
-    strings evaluated and dotted ``policy`` names imported."""
+    """The constructor arguments the zoo makes of one entry: its own keys dropped, a learning-rate
+    string or number turned into a schedule (its ``_preprocess_schedules``), a ``policy_kwargs``
+    string evaluated and a dotted ``policy`` name imported; ``ValueError`` naming the key whose
+    value cannot be read."""
     from rl_zoo3.exp_manager import ExperimentManager
     from rl_zoo3.utils import get_class_by_name
 
-    kwargs = ExperimentManager._preprocess_schedules({k: v for k, v in hyperparams.items() if k not in ZOO_KEYS})
-    if isinstance(kwargs.get("policy_kwargs"), str):
-        kwargs["policy_kwargs"] = eval(kwargs["policy_kwargs"])
-    if isinstance(kwargs.get("policy"), str) and "." in kwargs["policy"]:
-        kwargs["policy"] = get_class_by_name(kwargs["policy"])
+    conversions = {
+        "learning_rate": lambda value: ExperimentManager._preprocess_schedules({"learning_rate": value})["learning_rate"],
+        "policy_kwargs": lambda value: eval(value) if isinstance(value, str) else value,
+        "policy": lambda value: get_class_by_name(value) if isinstance(value, str) and "." in value else value,
+    }
+    kwargs = {k: v for k, v in hyperparams.items() if k not in ZOO_KEYS}
+    for key, convert in conversions.items():
+        if key in kwargs:
+            try:
+                kwargs[key] = convert(kwargs[key])
+            except Exception as error:  # eval / import of the user's text: any error is a bad value
+                raise ValueError(f"{key}: cannot read {kwargs[key]!r} ({type(error).__name__}: {error})") from None
     return kwargs
 
 
@@ -175,7 +183,7 @@ def check_values(algo: str, hyperparams: dict[str, Any], where: str = "") -> Non
     prefix = f"bad hyperparameter value{' in ' + where if where else ''}: "
     try:
         algo_class(env=None, _init_setup_model=False, **constructor_kwargs(hyperparams))
-    except (ValueError, TypeError, SyntaxError, NameError) as error:
+    except (ValueError, TypeError) as error:
         raise ValueError(prefix + str(error)) from None
 
 

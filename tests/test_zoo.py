@@ -76,9 +76,19 @@ def test_bad_value_stops_with_one_error_line_before_any_run_folder(where, tmp_pa
     assert not (tmp_path / "logs").exists()
 
 
-def test_unevaluable_params_value_names_the_item():
-    with pytest.raises(SystemExit, match=r"error: -params 'tau:abc': the value after ':' must be a Python expression"):
-        train.main(["--algo", "hrl2e", "-params", "tau:abc"])
+@pytest.mark.parametrize(
+    "item, message",
+    [
+        ("tau:abc", r"error: -params 'tau:abc': the value after ':' must be a Python expression"),
+        ("policy_kwargs:'dict(net_arch=[32,'", r"policy_kwargs: cannot read 'dict\(net_arch=\[32,' \(SyntaxError"),
+        ("learning_rate:'lin_abc'", r"learning_rate: cannot read 'lin_abc'"),
+        ("gamma:1.5", r"gamma must be a number in \[0, 1\], got 1.5"),
+    ],
+)
+def test_bad_params_values_name_the_key_and_value(item, message, tmp_path):
+    with pytest.raises(SystemExit, match=message):
+        train.main(["--algo", "hrl2e", "-f", str(tmp_path / "logs"), "-params", item])
+    assert not (tmp_path / "logs").exists()
 
 
 def test_unknown_env_error_is_the_only_output(tmp_path):
