@@ -41,20 +41,22 @@ def record_episode(model: Any, env: Any, out: str | os.PathLike, n_steps: int = 
     target = _target_xy(env)
     obs, _ = env.reset(seed=seed)
     state, start, frames = None, np.ones(1, dtype=bool), []
-    for _ in tqdm(range(n_steps), desc=f"recording {os.fspath(out)}", unit="step"):
-        action, state = model.predict(obs[None], state=state, episode_start=start, deterministic=deterministic)
-        start = np.zeros(1, dtype=bool)
-        if target is not None:
-            viewer.add_marker(pos=np.array([*target, radius]), size=np.full(3, 1.25 * radius),
-                              rgba=np.array([0.1, 0.8, 0.1, 0.6]), type=mujoco.mjtGeom.mjGEOM_SPHERE)
-        if state is not None:  # subgoal = f(s_t) + g_t, the absolute point the low level is sent to
-            subgoal = np.asarray(state.position[0]) + np.asarray(state.goal[0])
-            viewer.add_marker(pos=np.array([*subgoal[:2], radius]), size=np.full(3, radius),
-                              rgba=np.array([0.9, 0.1, 0.1, 0.8]), type=mujoco.mjtGeom.mjGEOM_SPHERE)
-        frames.append(env.render())
-        obs, _, terminated, truncated, _ = env.step(action[0])
-        if terminated or truncated:
-            break
+    with tqdm(total=n_steps, desc=f"recording {os.fspath(out)}", unit="frame") as progress:
+        for _ in range(n_steps):
+            action, state = model.predict(obs[None], state=state, episode_start=start, deterministic=deterministic)
+            start = np.zeros(1, dtype=bool)
+            if target is not None:
+                viewer.add_marker(pos=np.array([*target, radius]), size=np.full(3, 1.25 * radius),
+                                  rgba=np.array([0.1, 0.8, 0.1, 0.6]), type=mujoco.mjtGeom.mjGEOM_SPHERE)
+            if state is not None:  # subgoal = f(s_t) + g_t, the absolute point the low level is sent to
+                subgoal = np.asarray(state.position[0]) + np.asarray(state.goal[0])
+                viewer.add_marker(pos=np.array([*subgoal[:2], radius]), size=np.full(3, radius),
+                                  rgba=np.array([0.9, 0.1, 0.1, 0.8]), type=mujoco.mjtGeom.mjGEOM_SPHERE)
+            frames.append(env.render())
+            progress.update()
+            obs, _, terminated, truncated, _ = env.step(action[0])
+            if terminated or truncated:
+                break
     out = os.fspath(out)
     if out.endswith(".gif"):
         imageio.mimsave(out, frames, duration=1000 / fps, loop=0)
