@@ -91,7 +91,7 @@ def test_video_writes_a_playable_file(saved_model, tmp_path, suffix, needs_gl, c
     frames = iio.imread(out)
     assert frames.shape[0] == 12 and frames.shape[-1] == 3 and frames.std() > 0
     printed = capsys.readouterr()
-X
+    assert f"wrote {out} (12 frames)" in printed.out and "12/12" in printed.err  # tqdm's bar, one tick a frame
 
 
 def test_frame_count_is_what_the_file_holds(tmp_path):
