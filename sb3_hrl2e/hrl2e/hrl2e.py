@@ -17,6 +17,9 @@ from stable_baselines3.common.utils import update_learning_rate
 from sb3_hrl2e.common.base import (
     HierarchicalAlgorithm,
     as_schedule,
+    check_fractions,
+    check_learning_rates,
+    check_non_negative_integers,
     check_non_negative_numbers,
     check_positive_integers,
 )
@@ -24,7 +27,7 @@ from sb3_hrl2e.common.buffers import GateDatabase, HighLevelReplayBuffer
 from sb3_hrl2e.common.correction import off_policy_correction
 from sb3_hrl2e.common.goals import gate_score, goal_transition, intrinsic_reward
 from sb3_hrl2e.common.numerics import NonFiniteError
-from sb3_hrl2e.hrl2e.policies import ENSEMBLE_TARGETS, HierarchyState, HRL2EPolicy
+from sb3_hrl2e.hrl2e.policies import ENSEMBLE_TARGETS, GATE_INPUTS, HierarchyState, HRL2EPolicy
 
 SelfHRL2E = TypeVar("SelfHRL2E", bound="HRL2E")
 
@@ -68,7 +71,9 @@ class HRL2E(HierarchicalAlgorithm):
     of K TD3 members reaching them, one member per goal chosen by ``Gates``.
 
     Paper: "HRL2E: Hierarchical Reinforcement Learning with Low-level Ensemble", Qin, Wang, Chen,
-    IJCNN 2022 (``shared/seed/HRL2E-paper.txt``); HIRO: Nachum et al. 2018, https://arxiv.org/abs/1805.08296.
+    IJCNN 2022 (equations and sections below are the paper's); the authors' code is
+    https://github.com/qin-you/HRL2E (cited at commit 8bc8424, the last with K = 3 and Gates);
+    HIRO: Nachum et al. 2018, https://arxiv.org/abs/1805.08296.
 
     One environment step (``_sample_action`` + ``_store_transition``) is Algorithm 1, lines 2-18;
     one ``train()`` call is lines 20-28 for the low level and the Gates (every step) and, every c
@@ -106,7 +111,10 @@ class HRL2E(HierarchicalAlgorithm):
       code); Algorithm 1's ``clip(N(0, sigma), -d, d)`` on the goal noise is not applied.
 
     Noise is expressed relative to each space's half-range (actions and goals are normalised to
-    [-1, 1]); the defaults are REFERENCE.md's absolute values divided by the bound:
+    [-1, 1]); the defaults are these absolute values divided by the bound (exploration std 1 on
+    both levels: HIRO code, research/efficient-hrl ``configs/base_uvf.gin`` and
+    ``context/configs/hiro_xy.gin``; smoothing 0.2 clipped at 0.5: TD3's defaults, as in the
+    authors' ``train_param_hiro.csv``):
     low-level exploration std 1 on the +-30 actuators -> 1/30, target smoothing std 0.2 and clip 0.5
     -> 0.2/30 and 0.5/30; high-level exploration std 1 on the +-10 goal range -> 0.1, smoothing
     0.2 and clip 0.5 -> 0.02 and 0.05.
@@ -209,13 +217,18 @@ class HRL2E(HierarchicalAlgorithm):
         self._check_arguments(
             n_low_level_policies=n_low_level_policies,
             c=c,
+            gate_learning_rate=gate_learning_rate,
             gate_batch_size=gate_batch_size,
+            high_level_reward_scale=high_level_reward_scale,
             correction_policy_index=correction_policy_index,
             ensemble_target=ensemble_target,
             n_correction_candidates=n_correction_candidates,
+            gate_input=gate_input,
+            gate_learning_starts=gate_learning_starts,
             gate_epsilon=gate_epsilon,
             gate_train_freq=gate_train_freq,
             warmup_goal_distribution=warmup_goal_distribution,
+            low_level_done_threshold=low_level_done_threshold,
         )
         super().__init__(
             policy,
@@ -264,29 +277,41 @@ class HRL2E(HierarchicalAlgorithm):
     def _check_arguments(
         n_low_level_policies: int,
         c: int,
+        gate_learning_rate: Union[float, Schedule],
         gate_batch_size: int,
+        high_level_reward_scale: float,
         correction_policy_index: int,
         ensemble_target: str,
         n_correction_candidates: int,
+        gate_input: str,
+        gate_learning_starts: int,
         gate_epsilon: float,
         gate_train_freq: int,
         warmup_goal_distribution: str,
+        low_level_done_threshold: Optional[float],
     ) -> None:
         """Reject bad HRL2E hyperparameters before anything is built, naming what is accepted
         (the shared TD3 settings are checked by ``HierarchicalAlgorithm``)."""
         check_positive_integers(
             n_low_level_policies=n_low_level_policies, c=c, gate_batch_size=gate_batch_size, gate_train_freq=gate_train_freq
         )
-        if not 0 <= correction_policy_index < n_low_level_policies:
+        check_non_negative_integers(correction_policy_index=correction_policy_index, gate_learning_starts=gate_learning_starts)
+        if correction_policy_index >= n_low_level_policies:
             raise ValueError(
                 f"correction_policy_index must be in [0, n_low_level_policies - 1] = [0, {n_low_level_policies - 1}], "
                 f"got {correction_policy_index}"
             )
         if ensemble_target not in ENSEMBLE_TARGETS:
             raise ValueError(f"ensemble_target must be one of {ENSEMBLE_TARGETS}, got {ensemble_target!r}")
-        if n_correction_candidates < 2:
-            raise ValueError(f"n_correction_candidates must be >= 2, got {n_correction_candidates}")
-        check_non_negative_numbers(gate_epsilon=gate_epsilon)
+        if gate_input not in GATE_INPUTS:
+            raise ValueError(f"gate_input must be one of {GATE_INPUTS}, got {gate_input!r}")
+        if not isinstance(n_correction_candidates, (int, np.integer)) or n_correction_candidates < 2:
+            raise ValueError(f"n_correction_candidates must be an integer >= 2, got {n_correction_candidates!r}")
+        check_learning_rates(gate_learning_rate=gate_learning_rate)
+        check_fractions(gate_epsilon=gate_epsilon)
+        check_non_negative_numbers(high_level_reward_scale=high_level_reward_scale)
+        if low_level_done_threshold is not None:
+            check_non_negative_numbers(low_level_done_threshold=low_level_done_threshold)
         if warmup_goal_distribution not in WARMUP_GOAL_DISTRIBUTIONS:
             raise ValueError(
                 f"warmup_goal_distribution must be one of {WARMUP_GOAL_DISTRIBUTIONS}, got {warmup_goal_distribution!r}"
