@@ -1,11 +1,13 @@
-"""The ``sb3-hrl2e`` command: ``train`` (rl-zoo launcher), ``sweep`` (on Ray Tune), ``evaluate``, ``plot``, ``video``.
+"""sb3-hrl2e: train (the rl-zoo launcher), sweep (on Ray Tune), evaluate, plot and video for HRL2E, HIRO and HAC.
 
-    sb3-hrl2e train --algo hrl2e --env hrl2e/AntMaze-v0 -n 10000 --progress
+    sb3-hrl2e train --algo hrl2e --env hrl2e/AntMaze-v0 -n 10000 --eval-freq 5000 --eval-episodes 2 --progress
     sb3-hrl2e sweep --algos hrl2e hiro --envs AntMazeHRL2E --seeds 0 1 2 -f logs   # 6 trials on Ray Tune
-    sb3-hrl2e evaluate logs/hrl2e/hrl2e-AntMaze-v0_1/hrl2e-AntMaze-v0.zip -n 20
-    sb3-hrl2e evaluate --algo hrl2e --env hrl2e/AntMaze-v0 -f logs      # the latest zoo run
+    sb3-hrl2e evaluate --algo hrl2e --env hrl2e/AntMaze-v0 -f logs -n 5            # the latest zoo run
+    sb3-hrl2e evaluate logs/hrl2e/hrl2e-AntMaze-v0_1/hrl2e-AntMaze-v0.zip -n 20     # or a given .zip
     sb3-hrl2e plot -f logs --env hrl2e/AntMaze-v0 --algos hrl2e hiro -o docs/fig3_antmaze
-    MUJOCO_GL=egl sb3-hrl2e video logs/hrl2e/hrl2e-AntMaze-v0_1/hrl2e-AntMaze-v0.zip -o antmaze.mp4
+    MUJOCO_GL=egl sb3-hrl2e video --algo hrl2e --env hrl2e/AntMaze-v0 -f logs -o antmaze.mp4
+
+sb3-hrl2e train --help lists the training options.
 """
 
 from __future__ import annotations
@@ -40,24 +42,28 @@ def _infer_env(path: Path) -> str:
 
 
 def latest_model(folder: str, algo: str, env: str, exp_id: int = 0, best: bool = False) -> Path:
-    """The zoo's model of run ``exp_id`` (0: the latest) of ``algo`` on ``env`` under ``folder``:
-    ``<folder>/<algo>/<env name>_<id>/<env name>.zip`` (``best_model.zip`` with ``best``)."""
+    """The zoo's model of run ``exp_id`` (0: the latest run that has one) of ``algo`` on ``env``
+    under ``folder``: ``<folder>/<algo>/<env name>_<id>/<env name>.zip`` (``best_model.zip`` with
+    ``best``). Run folders without that file (a run stopped early) are skipped."""
     import envs
     from sb3_hrl2e import zoo
 
     zoo.check_algo(algo)
     name = envs.resolve_env_id(env).replace("/", "-")
+    file_name = "best_model.zip" if best else f"{name}.zip"
     runs = {}
     for run in Path(folder, algo).glob(f"{name}_*"):
         suffix = run.name[len(name) + 1:]
-        if suffix.isdigit():
+        if suffix.isdigit() and (run / file_name).is_file():
             runs[int(suffix)] = run
     if not runs:
-        raise ValueError(f"no run of {algo} on {name} under {Path(folder, algo)}")
+        raise ValueError(f"no run of {algo} on {name} with a {file_name} under {Path(folder, algo)}: "
+                         f"train one with `sb3-hrl2e train --algo {algo} --env {env} -f {folder}`"
+                         + (" and --eval-freq (best_model.zip is written by evaluations)" if best else ""))
     exp_id = exp_id or max(runs)
     if exp_id not in runs:
-        raise ValueError(f"no run {exp_id} of {algo} on {name}: runs {sorted(runs)}")
-    return runs[exp_id] / ("best_model.zip" if best else f"{name}.zip")
+        raise ValueError(f"run {exp_id} of {algo} on {name} has no {file_name}; runs that have one: {sorted(runs)}")
+    return runs[exp_id] / file_name
 
 
 def _model_from_args(args: argparse.Namespace) -> tuple[Path, Optional[str], Optional[str]]:
@@ -112,9 +118,10 @@ def evaluate(path: str | os.PathLike, algo: Optional[str] = None, env: Optional[
 
 def video(path: str | os.PathLike, out: str, algo: Optional[str] = None, env: Optional[str] = None,
           n_steps: int = 500, seed: int = 0, fps: int = 30) -> int:
-    """Record one deterministic episode of a saved model with the target and subgoal markers."""
+    """Record one deterministic episode of a saved model with the target and subgoal markers;
+    returns the number of frames the written file holds."""
     os.environ.setdefault("MUJOCO_GL", "egl")
-    from sb3_hrl2e.video import record_episode
+    from sb3_hrl2e.video import count_frames, record_episode
 
     path = Path(path)
     algo, model = load_model(path, algo)
@@ -122,9 +129,11 @@ def video(path: str | os.PathLike, out: str, algo: Optional[str] = None, env: Op
     from sb3_hrl2e.common.evaluation import make_evaluation_env
 
     render_env = make_evaluation_env(env, "hiro", max_episode_steps=n_steps, render_mode="rgb_array")
-    n_frames = record_episode(model, render_env, out, n_steps=n_steps, seed=seed, fps=fps)
+    n_rendered = record_episode(model, render_env, out, n_steps=n_steps, seed=seed, fps=fps)
     render_env.close()
-    print(f"wrote {out} ({n_frames} frames)")
+    n_frames = count_frames(out)
+    merged = f"; {n_rendered} rendered, identical consecutive frames merged" if n_frames != n_rendered else ""
+    print(f"wrote {out} ({n_frames} frames{merged})")
     return n_frames
 
 

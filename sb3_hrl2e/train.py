@@ -1,26 +1,28 @@
-"""rl-baselines3-zoo's ``train`` with HRL2E and HIRO registered and our configs as the default.
+"""sb3-hrl2e train: rl-baselines3-zoo's train with our algorithms (HRL2E, HIRO, HAC) and configs.
 
-    python -m sb3_hrl2e.train --algo hrl2e --env hrl2e/AntMaze-v0 --seed 0 -n 200000 \
-        --eval-freq 10000 --eval-episodes 20 --save-freq 100000 --progress
+    sb3-hrl2e train --algo hrl2e --env hrl2e/AntMaze-v0 -n 10000 --eval-freq 5000 --eval-episodes 2 --progress
+    python -m sb3_hrl2e.train --algo hiro --env AntPush --seed 0 --eval-freq 10000 --eval-episodes 20
 
-Every option of ``python -m rl_zoo3.train`` works (``-i`` to continue, ``-params`` overrides,
-``--tensorboard-log``, ``-optimize``, ...). What this launcher adds before handing over:
+Every option of the zoo's train works (listed below: -i to continue a run, -params key:value
+overrides, --tensorboard-log, --save-freq, -optimize, ...). What this launcher adds:
 
-- ``--algo`` defaults to ``hrl2e`` and must be one of :data:`sb3_hrl2e.zoo.ALGORITHMS`;
-- ``--env`` (default ``hrl2e/AntMaze-v0``) goes through :func:`envs.resolve_env_id`, so short names
-  (``AntMaze``, ``AntMaze-v0``) and gymnasium-robotics ids work; the zoo names the run folder
-  ``logs/<algo>/<env id with / replaced by ->_<run>/``, e.g. ``logs/hrl2e/hrl2e-AntMaze-v0_1/``;
-- ``--conf-file`` defaults to ``zoo_configs/<algo>.yml``, ``--gym-packages`` always includes ``envs``;
-- every key of the config file and of ``-params`` is checked against the algorithm's constructor;
-- ``--eval-protocol`` (``hrl2e``, the default, or ``hiro``; see :mod:`sb3_hrl2e.common.evaluation`)
-  sets the periodic evaluation's env up on our tasks (horizon; whether success ends the episode),
-  under any ``--eval-env-kwargs`` given; on the paper's tasks (``hrl2e/AntMazeHRL2E-v0``,
-  ``hrl2e/AntPush-v0``) evaluation defaults to the HRL2E paper's 20 episodes every 1e4 steps;
-- with ``--save-replay-buffer``, every ``--save-freq`` checkpoint also writes the replay buffers
-  to ``replay_buffer.pkl`` in the run folder, so ``-i <run>/rl_model_<n>_steps.zip`` continues a
-  run that was killed with its buffers (the zoo alone saves them only at the end);
-- ``-i <zip>`` continues the agent's step count (the zoo restarts it at 0, which would replay the
-  random warm-up): ``-n`` is the number of steps added.
+- --algo: hrl2e (HRL2E, the default), hiro (HIRO) or hac (HAC);
+- --env (default hrl2e/AntMaze-v0): a short name (AntMaze, AntPush, AntMaze-v0), a full id, or a
+  gymnasium-robotics id (AntMaze_UMaze-v5, PointMaze_UMaze-v3); runs go to
+  logs/<algo>/<env id with / replaced by ->_<run>/, e.g. logs/hrl2e/hrl2e-AntMaze-v0_1/;
+- --conf-file defaults to zoo_configs/<algo>.yml, and --gym-packages always includes envs;
+- every key and value of the config entry and of -params is checked before a run folder is made;
+- evaluation logs (evaluations.npz, read by sb3-hrl2e plot, and best_model.zip) are written every
+  --eval-freq steps, with --eval-episodes episodes each;
+- --eval-protocol (hrl2e, the default, or hiro; see sb3_hrl2e.common.evaluation) sets the
+  periodic evaluation's env up on our tasks (horizon; whether success ends the episode), under any
+  --eval-env-kwargs given; on the paper's tasks (hrl2e/AntMazeHRL2E-v0, hrl2e/AntPush-v0)
+  evaluation defaults to the HRL2E paper's 20 episodes every 1e4 steps;
+- with --save-replay-buffer, every --save-freq checkpoint also writes the replay buffers to
+  replay_buffer.pkl in the run folder, so -i <run>/rl_model_<n>_steps.zip continues a run that
+  was killed with its buffers (the zoo alone saves them only at the end);
+- -i <zip> continues the agent's step count (the zoo restarts it at 0, which would replay the
+  random warm-up): -n is the number of steps added.
 """
 
 from __future__ import annotations
@@ -70,7 +72,8 @@ def evaluation_argv(env_id: str, protocol: str, eval_env_kwargs: Sequence[str], 
 
 def zoo_argv(argv: Sequence[str]) -> list[str]:
     """The zoo's ``train`` arguments for our launcher's ``argv``; raises ``ValueError`` for an
-    unknown algorithm, environment or hyperparameter key (naming the accepted ones)."""
+    unknown algorithm, environment or hyperparameter key, or a bad hyperparameter value (naming
+    the accepted ones), before the zoo creates a run folder."""
     import envs
     from sb3_hrl2e import zoo
 
@@ -78,15 +81,29 @@ def zoo_argv(argv: Sequence[str]) -> list[str]:
     zoo.check_algo(known.algo)
     env_id = envs.resolve_env_id(known.env)
     conf = known.conf_file or str(zoo.config_path(known.algo))
+    params = zoo.parse_params(known.hyperparams or [])
+    zoo.check_hyperparams(known.algo, params, where="-params")
     if conf.endswith((".yml", ".yaml")):
-        zoo.check_config_file(known.algo, conf)
+        _check_entry(known.algo, env_id, conf, params, known.hyperparams)
     out = [*rest, "--algo", known.algo, "--env", env_id, "--conf-file", conf]
     out += ["--gym-packages", "envs", *[p for p in known.gym_packages if p != "envs"]]
     out += evaluation_argv(env_id, known.eval_protocol, known.eval_env_kwargs, rest)
     if known.hyperparams:
-        zoo.check_hyperparams(known.algo, {item.split(":", 1)[0]: None for item in known.hyperparams}, where="-params")
         out += ["-params", *known.hyperparams]
     return out
+
+
+def _check_entry(algo: str, env_id: str, conf: str, params: dict, params_text: Optional[list[str]]) -> None:
+    """Check the keys of every entry of the YAML file ``conf`` and the values of the entry the zoo
+    will use for ``env_id`` (its own or ``default``) with ``-params`` on top."""
+    from sb3_hrl2e import zoo
+
+    config = zoo.check_config_file(algo, conf)
+    entry = zoo.entry_for(config, env_id)
+    where = f"{conf} [{env_id if env_id in config else 'default'}]"
+    if params_text:
+        where += f" with -params {' '.join(params_text)}"
+    zoo.check_values(algo, {**entry, **params}, where=where)
 
 
 def main(argv: Optional[Sequence[str]] = None, experiment_manager: Optional[Callable[..., Any]] = None) -> None:
@@ -112,7 +129,7 @@ def main(argv: Optional[Sequence[str]] = None, experiment_manager: Optional[Call
     zoo_manager = rl_zoo3.train.ExperimentManager
     rl_zoo3.train.ExperimentManager = experiment_manager or ContinuingExperimentManager
     try:
-        with zoo.zoo_argv("sb3_hrl2e.train", new_argv):
+        with zoo.zoo_argv("sb3-hrl2e train", new_argv):
             rl_zoo3.train.train()
     finally:
         rl_zoo3.train.ExperimentManager = zoo_manager

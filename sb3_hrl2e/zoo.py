@@ -10,6 +10,7 @@ or ``pip install -e .`` reads it in place; a regular install ships it through se
 
 from __future__ import annotations
 
+import argparse
 import contextlib
 import difflib
 import inspect
@@ -133,10 +134,64 @@ def check_config_file(algo: str, path: str | Path) -> dict[str, dict[str, Any]]:
     return config
 
 
+def parse_params(items: Sequence[str]) -> dict[str, Any]:
+    """``-params key:value ...`` as the zoo reads them (rl_zoo3's ``StoreDict``: each value is
+    evaluated as Python); ``ValueError`` naming the item whose value does not evaluate."""
+    from rl_zoo3.utils import StoreDict
+
+    params: dict[str, Any] = {}
+    for item in items:
+        namespace = argparse.Namespace()
+        try:
+            StoreDict([], "params")(None, namespace, [item])
+        except Exception as error:  # eval of the user's text: any error is a bad value
+            raise ValueError(
+                f"-params {item!r}: the value after ':' must be a Python expression (strings quoted); "
+                f"{type(error).__name__}: {error}"
+            ) from None
+        params.update(namespace.params)
+    return params
+
+
+def constructor_kwargs(hyperparams: dict[str, Any]) -> dict[str, Any]:
+    """The constructor arguments the zoo makes of one entry: its own keys dropped, a learning-rate
+    string or number turned into a schedule (its ``_preprocess_schedules``), a ``policy_kwargs``
+    string evaluated and a dotted ``policy`` name imported; ``ValueError`` naming the key whose
+    value cannot be read."""
+    from rl_zoo3.exp_manager import ExperimentManager
+    from rl_zoo3.utils import get_class_by_name
+
+    conversions = {
+        "learning_rate": lambda value: ExperimentManager._preprocess_schedules({"learning_rate": value})["learning_rate"],
+        "policy_kwargs": lambda value: eval(value) if isinstance(value, str) else value,
+        "policy": lambda value: get_class_by_name(value) if isinstance(value, str) and "." in value else value,
+    }
+    kwargs = {k: v for k, v in hyperparams.items() if k not in ZOO_KEYS}
+    for key, convert in conversions.items():
+        if key in kwargs:
+            try:
+                kwargs[key] = convert(kwargs[key])
+            except Exception as error:  # eval / import of the user's text: any error is a bad value
+                raise ValueError(f"{key}: cannot read {kwargs[key]!r} ({type(error).__name__}: {error})") from None
+    return kwargs
+
+
+def check_values(algo: str, hyperparams: dict[str, Any], where: str = "") -> None:
+    """Raise ``ValueError`` for a bad hyperparameter value: the constructor's own checks run on
+    what the zoo would pass (:func:`constructor_kwargs`), without an env or networks."""
+    algo_class = check_algo(algo)
+    prefix = f"bad hyperparameter value{' in ' + where if where else ''}: "
+    try:
+        algo_class(env=None, _init_setup_model=False, **constructor_kwargs(hyperparams))
+    except (ValueError, TypeError) as error:
+        raise ValueError(prefix + str(error)) from None
+
+
 def register_algorithms() -> None:
-    """Add :data:`ALGORITHMS` to ``rl_zoo3.ALGOS`` (one dict shared by ``rl_zoo3.train``,
-    ``exp_manager``, ``enjoy`` and ``record_video``; the first four of them is also pointed at it),
-    and their Optuna samplers (:mod:`sb3_hrl2e.hyperparams_opt`) to the zoo's ``-optimize``."""
+    """Add :data:`ALGORITHMS` to ``rl_zoo3.ALGOS``, and point the zoo modules our launchers run
+    (``rl_zoo3.utils``, ``train``, ``exp_manager``, ``enjoy``; ``record_video`` reads
+    ``rl_zoo3.utils.ALGOS``) at a dict of only ours, so their ``--algo`` choices are ours.
+    Also registers their Optuna samplers (:mod:`sb3_hrl2e.hyperparams_opt`) for the zoo's ``-optimize``."""
     import rl_zoo3
     import rl_zoo3.enjoy
     import rl_zoo3.exp_manager
@@ -149,8 +204,9 @@ def register_algorithms() -> None:
     rl_zoo3.ALGOS.update(ALGORITHMS)
     rl_zoo3.hyperparams_opt.HYPERPARAMS_SAMPLER.update(SAMPLERS)
     rl_zoo3.hyperparams_opt.HYPERPARAMS_CONVERTER.update(dict.fromkeys(SAMPLERS, convert_params))
+    ours = dict(ALGORITHMS)
     for module in (rl_zoo3.utils, rl_zoo3.train, rl_zoo3.exp_manager, rl_zoo3.enjoy):
-        module.ALGOS = rl_zoo3.ALGOS
+        module.ALGOS = ours
 
 
 def entry_for(config: dict[str, dict[str, Any]], env_id: str) -> dict[str, Any]:
@@ -175,9 +231,7 @@ def build_model(algo: str, env_id: str, hyperparams: dict[str, Any], **overrides
     check_hyperparams(algo, hyperparams)
     wrapper = get_wrapper_class(hyperparams)
     env_kwargs = hyperparams.get("env_kwargs") or {}
-    kwargs = {k: v for k, v in hyperparams.items() if k not in ZOO_KEYS}
-    if isinstance(kwargs.get("policy_kwargs"), str):
-        kwargs["policy_kwargs"] = eval(kwargs["policy_kwargs"])
+    kwargs = constructor_kwargs(hyperparams)
     env = gymnasium.make(envs.resolve_env_id(env_id), **env_kwargs)
     if wrapper is not None:
         env = wrapper(env)
@@ -192,11 +246,14 @@ __all__ = [
     "check_algo",
     "check_config_file",
     "check_hyperparams",
+    "check_values",
     "config_dir",
     "config_files",
     "config_path",
+    "constructor_kwargs",
     "entry_for",
     "load_config",
+    "parse_params",
     "register_algorithms",
 ]
 

@@ -7,8 +7,10 @@ import numpy as np
 import pytest
 
 from sb3_hrl2e import HRL2E
+from sb3_hrl2e.cli import latest_model
 from sb3_hrl2e.cli import main as cli_main
 from sb3_hrl2e.plots import load_success_curves, plot_success
+from sb3_hrl2e.video import count_frames
 
 
 def _write_logs(folder, algo, env_name, seed, rates, episodes=4):
@@ -47,7 +49,7 @@ def test_plot_command(logs, tmp_path, capsys):
     assert (tmp_path / "p.png").is_file() and (tmp_path / "p.svg").is_file()
     with pytest.raises(SystemExit, match=r"'td3'.*'hiro', 'hrl2e'"):
         cli_main(["plot", "-f", str(logs), "--algos", "td3"])
-    with pytest.raises(SystemExit, match="no evaluation logs"):
+    with pytest.raises(SystemExit, match=r"no evaluation logs .*only when training evaluates.*--eval-freq 5000"):
         cli_main(["plot", "-f", str(tmp_path / "empty"), "--algos", "hrl2e"])
 
 
@@ -56,6 +58,19 @@ def saved_model(tmp_path_factory):
     path = tmp_path_factory.mktemp("model") / "hrl2e_antmaze.zip"
     HRL2E("AntMaze", policy_kwargs=dict(net_arch=[32, 32]), buffer_size=100, seed=0).save(path)
     return path
+
+
+def test_latest_run_lookup_skips_run_folders_without_a_model(saved_model, tmp_path):
+    runs = tmp_path / "logs" / "hrl2e"
+    (runs / "hrl2e-AntMaze-v0_1").mkdir(parents=True)
+    with pytest.raises(ValueError, match=r"no run of hrl2e on hrl2e-AntMaze-v0 with a hrl2e-AntMaze-v0.zip .*sb3-hrl2e train"):
+        latest_model(tmp_path / "logs", "hrl2e", "AntMaze")
+    (runs / "hrl2e-AntMaze-v0_2").mkdir()
+    shutil.copy(saved_model, runs / "hrl2e-AntMaze-v0_2" / "hrl2e-AntMaze-v0.zip")
+    (runs / "hrl2e-AntMaze-v0_3").mkdir()  # a run stopped before saving
+    assert latest_model(tmp_path / "logs", "hrl2e", "AntMaze") == runs / "hrl2e-AntMaze-v0_2" / "hrl2e-AntMaze-v0.zip"
+    with pytest.raises(ValueError, match=r"run 3 of hrl2e on hrl2e-AntMaze-v0 has no hrl2e-AntMaze-v0.zip; runs that have one: \[2\]"):
+        latest_model(tmp_path / "logs", "hrl2e", "AntMaze", exp_id=3)
 
 
 def test_evaluate_errors_name_the_accepted_values(saved_model):
@@ -67,25 +82,25 @@ def test_evaluate_errors_name_the_accepted_values(saved_model):
         cli_main(["evaluate", str(saved_model), "--algo", "hrl2e", "--env", "AntMase"])
 
 
-def _has_gl():
-    try:
-        import mujoco
-
-        mujoco.Renderer(mujoco.MjModel.from_xml_string("<mujoco><worldbody/></mujoco>"), 16, 16).close()
-        return True
-    except Exception:
-        return False
-
-
-@pytest.mark.skipif(not _has_gl(), reason="no OpenGL backend for MuJoCo (MUJOCO_GL=egl needs libegl1)")
 @pytest.mark.parametrize("suffix", [".mp4", ".gif"])
-def test_video_writes_a_playable_file(saved_model, tmp_path, suffix):
+def test_video_writes_a_playable_file(saved_model, tmp_path, suffix, needs_gl, capsys):
     import imageio.v3 as iio
 
     out = tmp_path / f"episode{suffix}"
     cli_main(["video", str(saved_model), "--algo", "hrl2e", "--env", "AntMaze", "-n", "12", "-o", str(out)])
     frames = iio.imread(out)
     assert frames.shape[0] == 12 and frames.shape[-1] == 3 and frames.std() > 0
+    printed = capsys.readouterr()
+    assert f"wrote {out} (12 frames)" in printed.out and "12/12" in printed.err  # tqdm's bar, one tick a frame
+
+
+def test_frame_count_is_what_the_file_holds(tmp_path):
+    import imageio
+
+    frames = [np.zeros((8, 8, 3), np.uint8)] * 5 + [np.full((8, 8, 3), 255, np.uint8)]
+    imageio.mimsave(tmp_path / "merged.gif", frames, duration=33, loop=0)
+    imageio.mimsave(tmp_path / "all.mp4", frames, fps=30, macro_block_size=1)
+    assert count_frames(tmp_path / "merged.gif") == 2 and count_frames(tmp_path / "all.mp4") == 6
 
 
 @pytest.mark.skipif(shutil.which("sb3-hrl2e") is None, reason="package not installed (pip install -e .)")

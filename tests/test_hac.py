@@ -192,3 +192,17 @@ def test_top_level_q_bound_follows_the_horizon_and_leaves_far_states_unclipped()
     assert model._bounded_target(th.tensor([-1.0]), th.tensor([0.0]), next_q, 10.0).item() == -10.0
     assert horizon_q_bound(None, 10, 0.99) == pytest.approx(100.0)
     assert horizon_q_bound(45, 10, 0.5) == pytest.approx(1 + 0.5 + 0.25 + 0.125 + 0.0625)  # ceil(45 / 10) = 5 actions
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        (dict(subgoal_test_rate=1.5), r"subgoal_test_rate must be a number in \[0, 1\], got 1.5"),
+        (dict(n_hindsight_goals=-1), "n_hindsight_goals must be an integer >= 0, got -1"),
+        (dict(high_level_q_bound=0.0), "high_level_q_bound must be a finite number > 0, got 0.0"),
+        (dict(end_goal_threshold=-1.0), "end_goal_threshold must be a finite number >= 0, got -1.0"),
+    ],
+)
+def test_bad_hyperparameters_name_the_key_value_and_accepted_range(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        HAC(None, _init_setup_model=False, **kwargs)
