@@ -4,7 +4,7 @@ learning-rate schedules, atomic saving and checked loading."""
 from __future__ import annotations
 
 import math
-from typing import Any, ClassVar, Optional, Union
+from typing import Any, ClassVar, Optional, Sequence, Union
 
 import gymnasium as gym
 import numpy as np
@@ -26,6 +26,12 @@ from sb3_hrl2e.common.wrappers import (
 def as_schedule(value: Union[float, Schedule]) -> Schedule:
     """A learning rate as a schedule of the remaining progress (1 -> 0)."""
     return value if callable(value) else lambda _: float(value)
+
+
+def check_one_of(name: str, value: Any, accepted: Sequence[Any]) -> None:
+    """Raise ``ValueError`` naming ``name``, ``value`` and the accepted values unless ``value`` is one of them."""
+    if value not in accepted:
+        raise ValueError(f"{name} must be one of {tuple(accepted)}, got {value!r}")
 
 
 def check_positive_integers(**values: Any) -> None:

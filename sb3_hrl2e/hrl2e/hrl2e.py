@@ -21,6 +21,7 @@ from sb3_hrl2e.common.base import (
     check_learning_rates,
     check_non_negative_integers,
     check_non_negative_numbers,
+    check_one_of,
     check_positive_integers,
 )
 from sb3_hrl2e.common.buffers import GateDatabase, HighLevelReplayBuffer
@@ -301,10 +302,9 @@ class HRL2E(HierarchicalAlgorithm):
                 f"correction_policy_index must be in [0, n_low_level_policies - 1] = [0, {n_low_level_policies - 1}], "
                 f"got {correction_policy_index}"
             )
-        if ensemble_target not in ENSEMBLE_TARGETS:
-            raise ValueError(f"ensemble_target must be one of {ENSEMBLE_TARGETS}, got {ensemble_target!r}")
-        if gate_input not in GATE_INPUTS:
-            raise ValueError(f"gate_input must be one of {GATE_INPUTS}, got {gate_input!r}")
+        check_one_of("ensemble_target", ensemble_target, ENSEMBLE_TARGETS)
+        check_one_of("gate_input", gate_input, GATE_INPUTS)
+        check_one_of("warmup_goal_distribution", warmup_goal_distribution, WARMUP_GOAL_DISTRIBUTIONS)
         if not isinstance(n_correction_candidates, (int, np.integer)) or n_correction_candidates < 2:
             raise ValueError(f"n_correction_candidates must be an integer >= 2, got {n_correction_candidates!r}")
         check_learning_rates(gate_learning_rate=gate_learning_rate)
@@ -312,10 +312,6 @@ class HRL2E(HierarchicalAlgorithm):
         check_non_negative_numbers(high_level_reward_scale=high_level_reward_scale)
         if low_level_done_threshold is not None:
             check_non_negative_numbers(low_level_done_threshold=low_level_done_threshold)
-        if warmup_goal_distribution not in WARMUP_GOAL_DISTRIBUTIONS:
-            raise ValueError(
-                f"warmup_goal_distribution must be one of {WARMUP_GOAL_DISTRIBUTIONS}, got {warmup_goal_distribution!r}"
-            )
 
     def _setup_model(self) -> None:
         self._setup_lr_schedule()
