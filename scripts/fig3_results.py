@@ -1,8 +1,8 @@
 """Collect zoo runs of the HRL2E paper's experiment into ``docs/results/fig3/``: per run a CSV
 ``step,success_rate,mean_return`` (step = environment steps since the start, random phase
 included; one row per evaluation) and the zoo's ``evaluations.npz`` (joined across ``-i``
-continuations), the ``sb3-hrl2e plot --after-warmup`` figure, and a table against the paper's
-Fig. 3(a).
+continuations), the ``sb3-hrl2e plot --after-warmup`` figure, the mean evaluation return on the
+same axis, and a table against the paper's Fig. 3(a).
 
     python scripts/fig3_results.py -f ~/sb3-hrl2e-runs/logs --env AntMazeHRL2E --algos hrl2e hiro \\
         --out docs/results/fig3
@@ -37,6 +37,30 @@ def chain_of(run: Path) -> list[str]:
     return names
 
 
+def plot_returns(folder: Path, env_id: str, algos: list[str], out: Path) -> None:
+    """Mean evaluation return (1500-step episodes; the paper's Fig. 3(c) shows the training
+    episodes' return) against steps after the warm-up, one line per run."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(5, 3.5))
+    for algo in algos:
+        for run in final_runs(folder, algo, env_id):
+            history, start = evaluation_history(run), learning_starts_of(run)
+            keep = history["timesteps"] >= start
+            ax.plot(history["timesteps"][keep] - start, history["results"][keep].mean(axis=1), label=f"{algo.upper()} ({run.name})")
+    ax.set_xlabel("steps after the random warm-up (learning_starts)")
+    ax.set_ylabel("mean evaluation return")
+    ax.set_title(env_id)
+    ax.grid(alpha=0.3)
+    ax.legend(loc="lower right")
+    fig.tight_layout()
+    fig.savefig(out, dpi=150)
+    print(f"wrote {out}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("-f", "--folder", type=Path, required=True, help="the zoo's log folder")
@@ -64,6 +88,7 @@ def main() -> None:
             print(f"{name}: {len(history['timesteps'])} evaluations up to step {int(history['timesteps'][-1])} "
                   f"(runs {' -> '.join(chain_of(run))})")
     plot_success(args.folder, env_id, args.algos, args.out / "fig3a_success", title=env_id, after_warmup=True)
+    plot_returns(args.folder, env_id, args.algos, args.out / "evaluation_return.png")
     with open(args.out / "comparison.csv", "w", newline="") as f:
         writer = csv.writer(f)
         writer.writerow(["algo", "run", "steps_after_warmup", "env_steps", "paper_fig3a", "ours"])
