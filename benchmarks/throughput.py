@@ -1,6 +1,6 @@
 """Training throughput (env steps/s) of HRL2E (K=3), HIRO and SB3's TD3 on AntMaze, side by side.
 
-Run: ``python benchmarks/throughput.py [--steps 2000] [--warmup 200] [--threads 1 2]``.
+Run: ``python benchmarks/throughput.py [--steps 2000] [--warmup 200] [--threads 1 2] [--authors]``.
 
 Every algorithm trains on the same task (``hrl2e/AntMaze-v0`` through ``GoalConditionedAntWrapper``;
 TD3 sees the same flat observation as HRL2E's high level) with 300-300 networks, batch 100 and one
@@ -14,7 +14,12 @@ The script also counts the floating-point operations one training step performs 
 analytic, from the layer sizes), measures the machine's batched-matmul FLOP/s on the shapes the
 ensemble uses, and prints the fraction of it each algorithm reaches.
 
-Goals (issue 3): HRL2E >= 0.35x TD3's steps/s at 1 thread and >= 0.45x at 2; HIRO >= 0.7x.
+``--authors`` also measures HRL2E and HIRO with the HRL2E authors' preset (the zoo's
+``hrl2e/AntMazeHRL2E-v0`` entries: ``policy_delay=1``, Gates on ``(f(s), g)`` trained every 3c
+updates, ...), on the same task and with the same batch, buffer and warm-up as the others.
+
+Goals (issue 11), at 1 torch thread unless said: HRL2E >= 0.35x TD3's steps/s and >= 70% of the
+measured bmm rate; HIRO >= 0.8x; at 2 threads, HRL2E >= 0.5x.
 """
 
 from __future__ import annotations
@@ -22,11 +27,13 @@ from __future__ import annotations
 import argparse
 import os
 import time
-from dataclasses import dataclass
 from collections.abc import Sequence
+from dataclasses import dataclass, replace
+from pathlib import Path
 
 import numpy as np
 import torch as th
+import yaml
 from stable_baselines3 import TD3
 from stable_baselines3.common.callbacks import BaseCallback
 
@@ -37,9 +44,22 @@ from sb3_hrl2e.common.wrappers import make_goal_conditioned_env
 ENV = "AntMaze"
 NET_ARCH = [300, 300]
 BATCH = 100
-# (algorithm, threads) -> minimum ratio of its steps/s to TD3's
 SHARED = "HRL2E-shared"  # optional variant: shared_minibatch=True, ensemble_target="own_action"
-GOALS = {("HRL2E", 1): 0.35, ("HRL2E", 2): 0.45, ("HIRO", 1): 0.7, ("HIRO", 2): 0.7}
+AUTHORS = "-authors"  # optional variants: the HRL2E authors' preset
+# (algorithm, threads) -> minimum ratio of its steps/s to TD3's; (algorithm, threads) -> minimum share of the bmm rate
+GOALS = {("HRL2E", 1): 0.35, ("HRL2E", 2): 0.5, ("HIRO", 1): 0.8}
+BMM_GOALS = {("HRL2E", 1): 0.7}
+# what the benchmark sets itself (or the task decides), not taken from a preset
+NOT_FROM_PRESET = {"n_timesteps", "policy", "policy_kwargs", "buffer_size", "learning_starts", "batch_size",
+                   "gate_learning_starts", "env_wrapper", "env_kwargs", "monitor_kwargs"}
+
+
+def authors_preset(algo: str) -> dict:
+    """The HRL2E authors' settings: the zoo's ``hrl2e/AntMazeHRL2E-v0`` entry of ``zoo_configs/<algo>.yml``,
+    less what the benchmark sets itself."""
+    path = Path(__file__).resolve().parent.parent / "zoo_configs" / f"{algo}.yml"
+    entry = yaml.safe_load(path.read_text())["hrl2e/AntMazeHRL2E-v0"]
+    return {key: value for key, value in entry.items() if key not in NOT_FROM_PRESET}
 
 
 # ----- FLOPs per step, counted from the layer sizes -----
@@ -69,6 +89,8 @@ class Dims:
     c: int = 10
     d: int = 2
     n_candidates: int = 10
+    gate_in: int = 0  # 0: S + G, the paper's (s, g)
+    gate_every: int = 1
 
 
 def flops_per_step_hrl2e(x: Dims, gates: bool = True, shared_target: bool = False) -> dict[str, float]:
@@ -86,7 +108,7 @@ def flops_per_step_hrl2e(x: Dims, gates: bool = True, shared_target: bool = Fals
     - low-level critics: 2K critics forward + backward on B samples each;
     - low-level actors, every ``d`` steps: K actors forward + backward on B, plus each member's Q1
       forward + backward on B (the gradient flows through the critic to the action);
-    - Gates (Eq. 15), every step: K gates forward + backward on ``B'`` samples each;
+    - Gates (Eq. 15), every ``gate_every`` steps: K gates forward + backward on ``B'`` samples each;
     - high level, every ``c`` steps: the off-policy correction's forward of actor u over
       ``B * n_candidates * c`` inputs (Eq. 11), the high target actor on B and 2 target critics on
       B, 2 critics forward + backward on B, and every ``d`` high-level updates the actor and Q1
@@ -97,14 +119,14 @@ def flops_per_step_hrl2e(x: Dims, gates: bool = True, shared_target: bool = Fals
     H, K, B = x.hidden, x.K, x.B
     actor = mlp_flops(x.S + x.G, x.A, H)
     critic = mlp_flops(x.S + x.G + x.A, 1, H)
-    gate = mlp_flops(x.S + x.G, 1, H)
+    gate = mlp_flops(x.gate_in or x.S + x.G, 1, H)
     high_actor = mlp_flops(x.O, x.G, H)
     high_critic = mlp_flops(x.O + x.G, 1, H)
     parts = {
         "low target (Eq. 12)": K * B * actor + 2 * K * (1 if shared_target else K) * B * critic,
         "low critics": 3 * 2 * K * B * critic,
         "low actors (/d)": 3 * K * B * (actor + critic) / x.d,
-        "gates": 3 * K * x.gate_B * gate if gates else 0.0,
+        "gates": 3 * K * x.gate_B * gate / x.gate_every if gates else 0.0,
         "high correction (/c)": x.B * x.n_candidates * x.c * actor / x.c,
         "high TD3 (/c)": (B * high_actor + 2 * B * high_critic + 3 * 2 * B * high_critic
                           + 3 * B * (high_actor + high_critic) / x.d) / x.c,
@@ -165,16 +187,32 @@ class StepTimer(BaseCallback):
         return True
 
 
+def settings(name: str) -> dict:
+    """The constructor arguments that make variant ``name`` differ from its algorithm's defaults."""
+    if name == SHARED:
+        return dict(shared_minibatch=True, ensemble_target="own_action")
+    if name.endswith(AUTHORS):
+        return authors_preset(name[: -len(AUTHORS)].lower())
+    return {}
+
+
 def build(name: str, learning_starts: int, seed: int = 0):
     env = make_goal_conditioned_env(ENV)
     common = dict(policy_kwargs=dict(net_arch=NET_ARCH), batch_size=BATCH, learning_starts=learning_starts,
                   buffer_size=200_000, seed=seed, verbose=0)
     if name == "TD3":
         return TD3("MlpPolicy", env, train_freq=1, gradient_steps=1, device="cpu", **common)
-    if name == "HIRO":
-        return HIRO(env, device="cpu", **common)
-    variant = dict(shared_minibatch=True, ensemble_target="own_action") if name == SHARED else {}
-    return HRL2E(env, gate_learning_starts=learning_starts, device="cpu", **variant, **common)
+    if name.startswith("HIRO"):
+        return HIRO(env, device="cpu", **settings(name), **common)
+    return HRL2E(env, gate_learning_starts=0, device="cpu", **settings(name), **common)
+
+
+def variant_dims(name: str, dims: Dims) -> Dims:
+    """``dims`` with the ensemble size, policy delay and Gates of variant ``name``."""
+    kwargs = settings(name)
+    gate_in = 2 * dims.G if kwargs.get("gate_input") == "position" else 0
+    return replace(dims, K=1 if name.startswith("HIRO") else dims.K, d=kwargs.get("policy_delay", dims.d),
+                   gate_in=gate_in, gate_every=kwargs.get("gate_train_freq", 1))
 
 
 def steps_per_second(name: str, steps: int, warmup: int, learning_starts: int) -> float:
@@ -195,20 +233,20 @@ def main() -> None:
     parser.add_argument("--threads", type=int, nargs="+", default=[1, 2], help="torch thread counts")
     parser.add_argument("--shared", action="store_true",
                         help=f"also measure {SHARED}: HRL2E with shared_minibatch=True, ensemble_target='own_action' (no goal)")
+    parser.add_argument("--authors", action="store_true",
+                        help="also measure HIRO and HRL2E with the HRL2E authors' preset (policy_delay=1, ...; no goal)")
     args = parser.parse_args()
-    names = ["TD3", "HIRO", "HRL2E"] + ([SHARED] if args.shared else [])
+    names = ["TD3", "HIRO", "HRL2E"] + ([SHARED] if args.shared else []) + ([f"HIRO{AUTHORS}", f"HRL2E{AUTHORS}"] if args.authors else [])
 
     probe = HRL2E(make_goal_conditioned_env(ENV), learning_starts=1, policy_kwargs=dict(net_arch=NET_ARCH), buffer_size=1000)
     dims = Dims(S=probe.state_dim, G=len(probe.goal_indices), A=probe.action_space.shape[0],
                 O=probe.observation_space.shape[0], hidden=NET_ARCH, B=BATCH, gate_B=probe.gate_batch_size,
                 K=3, c=probe.c, d=probe.policy_delay, n_candidates=probe.n_correction_candidates)
     del probe
-    flops = {
-        "TD3": flops_per_step_td3(dims.O, dims.A, NET_ARCH, BATCH, 2),
-        "HIRO": flops_per_step_hrl2e(Dims(**{**dims.__dict__, "K": 1}), gates=False),
-        "HRL2E": flops_per_step_hrl2e(dims),
-        SHARED: flops_per_step_hrl2e(dims, shared_target=True),
-    }
+    flops = {"TD3": flops_per_step_td3(dims.O, dims.A, NET_ARCH, BATCH, 2)}
+    for name in names[1:]:
+        flops[name] = flops_per_step_hrl2e(variant_dims(name, dims), gates=not name.startswith("HIRO"),
+                                           shared_target=name == SHARED)
     totals = {name: sum(parts.values()) for name, parts in flops.items()}
     print(f"torch {th.__version__}, {th.get_num_threads()} default threads; task {ENV} "
           f"(S={dims.S}, G={dims.G}, A={dims.A}, O={dims.O}), nets {NET_ARCH}, batch {BATCH}")
@@ -217,11 +255,11 @@ def main() -> None:
     for name in names:
         parts = flops[name]
         detail = ", ".join(f"{part} {value / 1e6:.1f}" for part, value in parts.items())
-        print(f"  {name:<12} {totals[name] / 1e6:8.1f} MFLOP  ({detail})")
+        print(f"  {name:<14} {totals[name] / 1e6:8.1f} MFLOP  ({detail})")
     print()
 
-    print(f"{'threads':>7} {'algo':<12} {'steps/s':>8} {'ms/step':>8} {'vs TD3':>7} {'goal':>7} {'':>4} "
-          f"{'GFLOP/s':>8} {'of bmm':>7}", flush=True)
+    print(f"{'threads':>7} {'algo':<14} {'steps/s':>8} {'ms/step':>8} {'vs TD3':>7} {'goal':>7} {'':>4} "
+          f"{'GFLOP/s':>8} {'of bmm':>7} goal", flush=True)
     for threads in args.threads:
         th.set_num_threads(threads)
         bmm, mm = matmul_flops_per_second()
@@ -233,8 +271,11 @@ def main() -> None:
             verdict = "" if goal is None else ("pass" if ratio >= goal else "FAIL")
             goal_text = "" if goal is None else f">={goal:.2f}x"
             achieved = totals[name] * rate
-            print(f"{threads:>7} {name:<12} {rate:>8.1f} {1e3 / rate:>8.1f} {ratio:>6.2f}x {goal_text:>7} {verdict:>4} "
-                  f"{achieved / 1e9:>8.1f} {achieved / bmm:>6.0%}", flush=True)
+            share_goal = BMM_GOALS.get((name, threads))
+            share_text = "" if share_goal is None else (
+                f">={share_goal:.0%} " + ("pass" if achieved / bmm >= share_goal else "FAIL"))
+            print(f"{threads:>7} {name:<14} {rate:>8.1f} {1e3 / rate:>8.1f} {ratio:>6.2f}x {goal_text:>7} {verdict:>4} "
+                  f"{achieved / 1e9:>8.1f} {achieved / bmm:>6.0%} {share_text}", flush=True)
         print(f"{'':>7} machine: bmm (3,100,300)x(3,300,300) {bmm / 1e9:.1f} GFLOP/s, "
               f"mm (100,300)x(300,300) {mm / 1e9:.1f} GFLOP/s; 1-min load average {os.getloadavg()[0]:.1f} "
               f"on {os.cpu_count()} CPUs", flush=True)

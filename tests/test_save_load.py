@@ -55,12 +55,14 @@ def test_replay_buffer_of_another_gate_input_is_rejected(tmp_path):
 @pytest.mark.parametrize("name,cls", [("hrl2e", HRL2E), ("hiro", HIRO)])
 def test_zips_of_version_0_1_0_load_act_the_same_and_keep_learning(name, cls):
     """tests/fixtures/v0.1.0: agents saved by the first released code (commit 40a7b34), with the
-    deterministic actions they took then; settings added since take their defaults."""
+    deterministic actions they took then (equal to float32 rounding: the layers' GEMMs are arranged
+    differently since); settings added since take their defaults."""
     from pathlib import Path
 
     fixtures = Path(__file__).parent / "fixtures" / "v0.1.0"
     model = cls.load(fixtures / f"{name}_point.zip", env=PointEnv())
-    np.testing.assert_allclose(deterministic_actions(model, n_steps=60), np.load(fixtures / f"{name}_point_actions.npy"))
+    np.testing.assert_allclose(deterministic_actions(model, n_steps=60), np.load(fixtures / f"{name}_point_actions.npy"),
+                               rtol=0, atol=1e-6)
     assert model.gate_train_freq == 1 and model.warmup_goal_distribution == "uniform"
     model.learn(30, reset_num_timesteps=False)
     assert model.num_timesteps == 150

@@ -12,7 +12,6 @@ import torch as th
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import GymEnv, Schedule
-from stable_baselines3.common.utils import polyak_update
 from stable_baselines3.common.vec_env import VecEnv
 
 from sb3_hrl2e.common.io import CheckedSaveLoadMixin
@@ -220,5 +219,7 @@ class HierarchicalAlgorithm(CheckedSaveLoadMixin, OffPolicyAlgorithm):
 
     def _soft_update(self, *pairs: tuple[th.nn.Module, th.nn.Module]) -> None:
         """Eq. 4: ``target <- tau * online + (1 - tau) * target`` for each ``(online, target)`` pair."""
-        for online, target in pairs:
-            polyak_update(online.parameters(), target.parameters(), self.tau)
+        targets = [p for _, target in pairs for p in target.parameters()]
+        onlines = [p for online, _ in pairs for p in online.parameters()]
+        with th.no_grad():
+            th._foreach_lerp_(targets, onlines, self.tau)  # one fused pass: target + tau * (online - target)

@@ -10,8 +10,10 @@ the scale and clipping from HIRO's code, tensorflow/models research/efficient-hr
 ``f(s_{t+c}) - f(s_t)``, and ``n_candidates - 2`` samples from ``N(f(s_{t+c}) - f(s_t),
 (0.5 * bound)^2)``, everything clipped to the goal range ``[-bound, bound]``. Each candidate is
 carried along the segment with the goal transition (Eq. 5), which telescopes to
-``g_i = g + f(s_t) - f(s_i)``. The whole mini-batch is scored with one batched actor forward over
-``batch x candidates x c`` inputs.
+``g_i = g + f(s_t) - f(s_i)``. The whole mini-batch is scored by batched actor forwards over its
+``batch x candidates x c`` inputs, ``CHUNK_ROWS`` rows at a time: a (2000, 300) activation (2.4 MB)
+stays near the core's cache, where one (10000, 300) pass does not; on the 2-core benchmark machine
+(docs/benchmarks.md) that made the default correction (10,000 rows) 1.3x faster than one forward.
 """
 
 from __future__ import annotations
@@ -19,6 +21,8 @@ from __future__ import annotations
 from typing import Callable, NamedTuple
 
 import torch as th
+
+CHUNK_ROWS = 2000
 
 
 class CorrectionResult(NamedTuple):
@@ -85,7 +89,7 @@ def off_policy_correction(
     goal_seq = candidates.unsqueeze(2) + offsets.unsqueeze(1)  # (B, n_cand, c, G)
     state_seq = states[:, None, :c].expand(-1, n_candidates, -1, -1)  # (B, n_cand, c, S)
     inputs = th.cat([state_seq, goal_seq], dim=-1).reshape(batch * n_candidates * c, -1)
-    predicted = actor(inputs).view(batch, n_candidates, c, -1)  # (B, n_cand, c, A)
+    predicted = th.cat([actor(rows) for rows in inputs.split(CHUNK_ROWS)]).view(batch, n_candidates, c, -1)  # (B, n_cand, c, A)
     # Eq. 11: 1/2 sum_i ||a_i - pi_u(s_i, g_i)||^2 over the valid steps of the segment.
     errors = 0.5 * ((actions.unsqueeze(1) - predicted) ** 2).sum(dim=-1)  # (B, n_cand, c)
     errors = (errors * mask.unsqueeze(1)).sum(dim=-1)  # (B, n_cand)

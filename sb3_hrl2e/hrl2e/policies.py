@@ -301,8 +301,12 @@ class HRL2EPolicy(BasePolicy):
         return nets + ([self.gates] if self.gates is not None else [])
 
     def set_training_mode(self, mode: bool) -> None:
-        """Switch the trained networks to train/eval mode; target networks always stay in eval mode."""
-        for net in self.trained_networks:
+        """Switch the trained networks to train/eval mode; target networks always stay in eval mode.
+        SB3 calls this on every step (acting, then training); when nothing changes it returns at once."""
+        nets = self.trained_networks
+        if self.training == mode and all(net.training == mode for net in nets):
+            return
+        for net in nets:
             net.train(mode)
         self.training = mode
 
