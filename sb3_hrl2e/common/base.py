@@ -15,7 +15,7 @@ from stable_baselines3.common.type_aliases import GymEnv, Schedule
 from stable_baselines3.common.vec_env import VecEnv
 
 from sb3_hrl2e.common.io import CheckedSaveLoadMixin
-from sb3_hrl2e.common.numerics import check_finite
+from sb3_hrl2e.common.numerics import check_finite, zero_subnormal_state
 from sb3_hrl2e.common.wrappers import (
     GoalConditionedAntWrapper,
     make_goal_conditioned_env,
@@ -109,6 +109,11 @@ def is_goal_conditioned(env: gym.Env) -> bool:
             return True
         env = env.env
     return False
+
+
+# updates between two passes of zero_subnormal_state over the optimizers (a pass costs about one
+# Adam step; a first moment needs about 150 steps to decay through the subnormal range)
+SUBNORMAL_ZEROING_INTERVAL = 100
 
 
 class HierarchicalAlgorithm(CheckedSaveLoadMixin, OffPolicyAlgorithm):
@@ -216,6 +221,13 @@ class HierarchicalAlgorithm(CheckedSaveLoadMixin, OffPolicyAlgorithm):
         loss.backward()
         network.optimizer.step()
         return loss.item()
+
+    def _zero_subnormal_optimizer_state(self) -> None:
+        """Every ``SUBNORMAL_ZEROING_INTERVAL`` updates: zero the subnormal entries of every optimizer's
+        state (``zero_subnormal_state``), which would otherwise slow the CPU down as units die."""
+        if self._n_updates % SUBNORMAL_ZEROING_INTERVAL == 0:
+            for network in self.policy.trained_networks:
+                zero_subnormal_state(network.optimizer)
 
     def _soft_update(self, *pairs: tuple[th.nn.Module, th.nn.Module]) -> None:
         """Eq. 4: ``target <- tau * online + (1 - tau) * target`` for each ``(online, target)`` pair."""

@@ -24,6 +24,7 @@ from sb3_hrl2e.common.base import (
     check_positive_integers,
     check_positive_numbers,
 )
+from sb3_hrl2e.common.numerics import subnormals_flushed
 from sb3_hrl2e.common.vectorized import without_parameter_grads
 from sb3_hrl2e.hac.policies import HACPolicy, HACState
 from sb3_hrl2e.hac.transitions import (
@@ -432,15 +433,17 @@ class HAC(HierarchicalAlgorithm):
         self.policy.set_training_mode(True)
         self._update_learning_rate()
         logs: dict[str, list[float]] = {}
-        for _ in range(gradient_steps):
-            self._n_updates += 1
-            if self.replay_buffer.size() >= batch_size:  # every step, as HRL2E's low level
-                for key, value in self._train_level("low", batch_size).items():
-                    logs.setdefault(key, []).append(value)
-            if self._n_updates % self.c == 0 and self.high_level_replay_buffer.size() >= batch_size:  # every c steps
-                self._n_high_level_updates += 1
-                for key, value in self._train_level("high", batch_size).items():
-                    logs.setdefault(key, []).append(value)
+        with subnormals_flushed():  # see numerics.subnormals_flushed: up to 1.5x faster on CPU
+            for _ in range(gradient_steps):
+                self._n_updates += 1
+                if self.replay_buffer.size() >= batch_size:  # every step, as HRL2E's low level
+                    for key, value in self._train_level("low", batch_size).items():
+                        logs.setdefault(key, []).append(value)
+                if self._n_updates % self.c == 0 and self.high_level_replay_buffer.size() >= batch_size:  # every c steps
+                    self._n_high_level_updates += 1
+                    for key, value in self._train_level("high", batch_size).items():
+                        logs.setdefault(key, []).append(value)
+                self._zero_subnormal_optimizer_state()
         self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
         for key, values in logs.items():
             self.logger.record(key, float(np.mean(values)))

@@ -16,6 +16,7 @@ from typing import Any, NamedTuple, Optional, Sequence, Union
 
 import numpy as np
 import torch as th
+from torch import nn
 from gymnasium import spaces
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import Schedule
@@ -124,6 +125,11 @@ class HACPolicy(BasePolicy):
         self.high_level_critic.optimizer = make(self.high_level_critic.parameters(), lr=critic_lr, **kw)
         self.low_level_actor.optimizer = make(self.low_level_actor.parameters(), lr=self.actor_learning_rate, **kw)
         self.low_level_critic.optimizer = make(self.low_level_critic.parameters(), lr=critic_lr, **kw)
+
+    @property
+    def trained_networks(self) -> list[nn.Module]:
+        """The networks with an optimizer, in a fixed order."""
+        return [self.high_level_actor, self.high_level_critic, self.low_level_actor, self.low_level_critic]
 
     def _get_constructor_parameters(self) -> dict[str, Any]:
         data = super()._get_constructor_parameters()

@@ -27,7 +27,7 @@ from sb3_hrl2e.common.base import (
 from sb3_hrl2e.common.buffers import GateDatabase, HighLevelReplayBuffer
 from sb3_hrl2e.common.correction import off_policy_correction
 from sb3_hrl2e.common.goals import gate_score, goal_transition, intrinsic_reward
-from sb3_hrl2e.common.numerics import NonFiniteError
+from sb3_hrl2e.common.numerics import NonFiniteError, subnormals_flushed
 from sb3_hrl2e.hrl2e.policies import ENSEMBLE_TARGETS, GATE_INPUTS, HierarchyState, HRL2EPolicy
 
 SelfHRL2E = TypeVar("SelfHRL2E", bound="HRL2E")
@@ -481,15 +481,17 @@ class HRL2E(HierarchicalAlgorithm):
         self.policy.set_training_mode(True)
         self._update_learning_rate()
         logs: dict[str, list[float]] = {}
-        for _ in range(gradient_steps):
-            self._n_updates += 1
-            for key, value in self._train_low_level(batch_size).items():
-                logs.setdefault(key, []).append(value)
-            if self.policy.gates is not None and self._gates_in_use and self._n_updates % self.gate_train_freq == 0:
-                logs.setdefault("train/gates/loss", []).append(self._train_gates())
-            if self._n_updates % self.c == 0 and self.high_level_replay_buffer.size() >= batch_size:
-                for key, value in self._train_high_level(batch_size).items():
+        with subnormals_flushed():  # see numerics.subnormals_flushed: up to 1.5x faster on CPU
+            for _ in range(gradient_steps):
+                self._n_updates += 1
+                for key, value in self._train_low_level(batch_size).items():
                     logs.setdefault(key, []).append(value)
+                if self.policy.gates is not None and self._gates_in_use and self._n_updates % self.gate_train_freq == 0:
+                    logs.setdefault("train/gates/loss", []).append(self._train_gates())
+                if self._n_updates % self.c == 0 and self.high_level_replay_buffer.size() >= batch_size:
+                    for key, value in self._train_high_level(batch_size).items():
+                        logs.setdefault(key, []).append(value)
+                self._zero_subnormal_optimizer_state()
         self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
         for key, values in logs.items():
             self.logger.record(key, float(np.mean(values)))
