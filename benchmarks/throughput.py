@@ -14,6 +14,10 @@ The script also counts the floating-point operations one training step performs 
 analytic, from the layer sizes), measures the machine's batched-matmul FLOP/s on the shapes the
 ensemble uses, and prints the fraction of it each algorithm reaches.
 
+``TD3-ftz`` is SB3's TD3 with its ``train()`` run with subnormals flushed to zero, as ours are
+(``sb3_hrl2e.common.numerics.subnormals_flushed``), so the ratios can be read both ways; the goals
+compare with plain TD3, what a user of SB3 gets.
+
 ``--authors`` also measures HRL2E and HIRO with the HRL2E authors' preset (the zoo's
 ``hrl2e/AntMazeHRL2E-v0`` entries: ``policy_delay=1``, Gates on ``(f(s), g)`` trained every 3c
 updates, ...), on the same task and with the same batch, buffer and warm-up as the others.
@@ -39,11 +43,13 @@ from stable_baselines3.common.callbacks import BaseCallback
 
 import envs
 from sb3_hrl2e import HIRO, HRL2E
+from sb3_hrl2e.common.numerics import subnormals_flushed
 from sb3_hrl2e.common.wrappers import make_goal_conditioned_env
 
 ENV = "AntMaze"
 NET_ARCH = [300, 300]
 BATCH = 100
+TD3_FTZ = "TD3-ftz"  # SB3's TD3 with subnormals flushed in its train(), as HRL2E and HIRO do (no goal)
 SHARED = "HRL2E-shared"  # optional variant: shared_minibatch=True, ensemble_target="own_action"
 AUTHORS = "-authors"  # optional variants: the HRL2E authors' preset
 # (algorithm, threads) -> minimum ratio of its steps/s to TD3's; (algorithm, threads) -> minimum share of the bmm rate
@@ -200,11 +206,21 @@ def build(name: str, learning_starts: int, seed: int = 0):
     env = make_goal_conditioned_env(ENV)
     common = dict(policy_kwargs=dict(net_arch=NET_ARCH), batch_size=BATCH, learning_starts=learning_starts,
                   buffer_size=200_000, seed=seed, verbose=0)
-    if name == "TD3":
-        return TD3("MlpPolicy", env, train_freq=1, gradient_steps=1, device="cpu", **common)
+    if name.startswith("TD3"):
+        model = TD3("MlpPolicy", env, train_freq=1, gradient_steps=1, device="cpu", **common)
+        if name == TD3_FTZ:
+            train = model.train
+            model.train = lambda *args, **kwargs: flushed(train, *args, **kwargs)
+        return model
     if name.startswith("HIRO"):
         return HIRO(env, device="cpu", **settings(name), **common)
     return HRL2E(env, gate_learning_starts=0, device="cpu", **settings(name), **common)
+
+
+def flushed(function, *args, **kwargs):
+    """``function(*args, **kwargs)`` with subnormals flushed to zero (``subnormals_flushed``)."""
+    with subnormals_flushed():
+        return function(*args, **kwargs)
 
 
 def variant_dims(name: str, dims: Dims) -> Dims:
@@ -236,15 +252,15 @@ def main() -> None:
     parser.add_argument("--authors", action="store_true",
                         help="also measure HIRO and HRL2E with the HRL2E authors' preset (policy_delay=1, ...; no goal)")
     args = parser.parse_args()
-    names = ["TD3", "HIRO", "HRL2E"] + ([SHARED] if args.shared else []) + ([f"HIRO{AUTHORS}", f"HRL2E{AUTHORS}"] if args.authors else [])
+    names = ["TD3", TD3_FTZ, "HIRO", "HRL2E"] + ([SHARED] if args.shared else []) + ([f"HIRO{AUTHORS}", f"HRL2E{AUTHORS}"] if args.authors else [])
 
     probe = HRL2E(make_goal_conditioned_env(ENV), learning_starts=1, policy_kwargs=dict(net_arch=NET_ARCH), buffer_size=1000)
     dims = Dims(S=probe.state_dim, G=len(probe.goal_indices), A=probe.action_space.shape[0],
                 O=probe.observation_space.shape[0], hidden=NET_ARCH, B=BATCH, gate_B=probe.gate_batch_size,
                 K=3, c=probe.c, d=probe.policy_delay, n_candidates=probe.n_correction_candidates)
     del probe
-    flops = {"TD3": flops_per_step_td3(dims.O, dims.A, NET_ARCH, BATCH, 2)}
-    for name in names[1:]:
+    flops = {name: flops_per_step_td3(dims.O, dims.A, NET_ARCH, BATCH, 2) for name in ("TD3", TD3_FTZ)}
+    for name in names[2:]:
         flops[name] = flops_per_step_hrl2e(variant_dims(name, dims), gates=not name.startswith("HIRO"),
                                            shared_target=name == SHARED)
     totals = {name: sum(parts.values()) for name, parts in flops.items()}
