@@ -7,8 +7,9 @@ TD3 sees the same flat observation as HRL2E's high level) with 300-300 networks,
 update per environment step. Learning (HRL2E's Gates included) starts after ``--learning-starts``
 random steps; the default 1000 = batch x c puts one batch in the high-level buffer, so the high
 level trains from the start. The clock starts ``--warmup`` steps later and runs for ``--steps``
-steps, each an env step plus a full ``train()`` call. All algorithms are measured in the same
-process, for each torch thread count, so the ratios compare like with like.
+steps, each an env step plus a full ``train()`` call, in ``--rounds`` slices where the algorithms
+take turns. All algorithms are measured in the same process, for each torch thread count, so the
+ratios compare like with like.
 
 The script also counts the floating-point operations one training step performs (``flops_per_step``,
 analytic, from the layer sizes), measures the machine's batched-matmul FLOP/s on the shapes the
@@ -39,7 +40,6 @@ import numpy as np
 import torch as th
 import yaml
 from stable_baselines3 import TD3
-from stable_baselines3.common.callbacks import BaseCallback
 
 import envs
 from sb3_hrl2e import HIRO, HRL2E
@@ -179,20 +179,6 @@ def matmul_flops_per_second(k: int = 3, batch: int = BATCH, width: int = 300, re
 # ----- throughput -----
 
 
-class StepTimer(BaseCallback):
-    """Records the wall clock when ``num_timesteps`` reaches ``start`` and at the last step."""
-
-    def __init__(self, start: int):
-        super().__init__()
-        self.start, self.t_start, self.t_end, self.n_start = start, None, None, None
-
-    def _on_step(self) -> bool:
-        if self.num_timesteps == self.start:
-            self.t_start, self.n_start = time.perf_counter(), self.num_timesteps
-        self.t_end = time.perf_counter()
-        return True
-
-
 def settings(name: str) -> dict:
     """The constructor arguments that make variant ``name`` differ from its algorithm's defaults."""
     if name == SHARED:
@@ -231,13 +217,22 @@ def variant_dims(name: str, dims: Dims) -> Dims:
                    gate_in=gate_in, gate_every=kwargs.get("gate_train_freq", 1))
 
 
-def steps_per_second(name: str, steps: int, warmup: int, learning_starts: int) -> float:
-    """Env steps/s of training ``name`` over ``steps`` steps, after ``learning_starts + warmup``."""
-    model = build(name, learning_starts)
-    start = learning_starts + warmup
-    timer = StepTimer(start)
-    model.learn(start + steps, callback=timer)
-    return (model.num_timesteps - timer.n_start) / (timer.t_end - timer.t_start)
+def steps_per_second(names: Sequence[str], steps: int, warmup: int, learning_starts: int, rounds: int) -> dict[str, float]:
+    """Env steps/s of training each of ``names`` over ``steps`` steps after ``learning_starts + warmup``.
+
+    The clock runs in ``rounds`` slices of ``steps / rounds`` steps, the algorithms taking turns, so
+    a machine whose speed drifts during the run (a shared VM's does) slows every algorithm alike.
+    """
+    models = {name: build(name, learning_starts) for name in names}
+    for model in models.values():
+        model.learn(learning_starts + warmup)
+    elapsed = dict.fromkeys(names, 0.0)
+    for _ in range(rounds):
+        for name, model in models.items():
+            start = time.perf_counter()
+            model.learn(steps // rounds, reset_num_timesteps=False)
+            elapsed[name] += time.perf_counter() - start
+    return {name: rounds * (steps // rounds) / elapsed[name] for name in names}
 
 
 def main() -> None:
@@ -246,6 +241,7 @@ def main() -> None:
     parser.add_argument("--warmup", type=int, default=200, help="training steps before the clock starts")
     parser.add_argument("--learning-starts", type=int, default=1000,
                         help="random steps before learning (>= batch * c, so the high level trains from the start)")
+    parser.add_argument("--rounds", type=int, default=4, help="slices the measured steps are taken in, the algorithms taking turns")
     parser.add_argument("--threads", type=int, nargs="+", default=[1, 2], help="torch thread counts")
     parser.add_argument("--shared", action="store_true",
                         help=f"also measure {SHARED}: HRL2E with shared_minibatch=True, ensemble_target='own_action' (no goal)")
@@ -266,7 +262,7 @@ def main() -> None:
     totals = {name: sum(parts.values()) for name, parts in flops.items()}
     print(f"torch {th.__version__}, {th.get_num_threads()} default threads; task {ENV} "
           f"(S={dims.S}, G={dims.G}, A={dims.A}, O={dims.O}), nets {NET_ARCH}, batch {BATCH}")
-    print(f"measured {args.steps} steps after {args.learning_starts} random + {args.warmup} warm-up steps\n")
+    print(f"measured {args.steps} steps in {args.rounds} interleaved rounds, after {args.learning_starts} random + {args.warmup} warm-up steps\n")
     print("Matmul FLOPs per env step (analytic, see flops_per_step_hrl2e):")
     for name in names:
         parts = flops[name]
@@ -278,10 +274,12 @@ def main() -> None:
           f"{'GFLOP/s':>8} {'of bmm':>7} goal", flush=True)
     for threads in args.threads:
         th.set_num_threads(threads)
-        bmm, mm = matmul_flops_per_second()
-        rates: dict[str, float] = {}
+        bmm_before, mm_before = matmul_flops_per_second()
+        rates = steps_per_second(names, args.steps, args.warmup, args.learning_starts, args.rounds)
+        bmm_after, mm_after = matmul_flops_per_second()
+        bmm, mm = (bmm_before + bmm_after) / 2, (mm_before + mm_after) / 2
         for name in names:
-            rate = rates[name] = steps_per_second(name, args.steps, args.warmup, args.learning_starts)
+            rate = rates[name]
             ratio = rate / rates["TD3"]
             goal = GOALS.get((name, threads))
             verdict = "" if goal is None else ("pass" if ratio >= goal else "FAIL")
@@ -292,9 +290,9 @@ def main() -> None:
                 f">={share_goal:.0%} " + ("pass" if achieved / bmm >= share_goal else "FAIL"))
             print(f"{threads:>7} {name:<14} {rate:>8.1f} {1e3 / rate:>8.1f} {ratio:>6.2f}x {goal_text:>7} {verdict:>4} "
                   f"{achieved / 1e9:>8.1f} {achieved / bmm:>6.0%} {share_text}", flush=True)
-        print(f"{'':>7} machine: bmm (3,100,300)x(3,300,300) {bmm / 1e9:.1f} GFLOP/s, "
-              f"mm (100,300)x(300,300) {mm / 1e9:.1f} GFLOP/s; 1-min load average {os.getloadavg()[0]:.1f} "
-              f"on {os.cpu_count()} CPUs", flush=True)
+        print(f"{'':>7} machine: bmm (3,100,300)x(3,300,300) {bmm / 1e9:.1f} GFLOP/s ({bmm_before / 1e9:.1f} before, "
+              f"{bmm_after / 1e9:.1f} after), mm (100,300)x(300,300) {mm / 1e9:.1f} GFLOP/s; "
+              f"1-min load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs", flush=True)
 
 if __name__ == "__main__":
     main()
