@@ -4,9 +4,9 @@
 It accepts either a per-member input ``(K, B, in)`` (member k sees its own batch) or a shared input
 ``(B, in)`` (every member sees the same batch: broadcast to ``(K, B, in)`` with a zero stride, no
 copy). Either way a layer is one ``baddbmm`` with the bias fused and a contiguous ``(K, B, out)``
-result, so the next layer reads it without a copy. Each member is initialised like a fresh ``nn.Linear`` (uniform in
-``+-1/sqrt(in)`` for weight and bias), so an ensemble of K layers is distributed exactly like K
-separate ``nn.Linear`` layers.
+result, so the next layer reads it without a copy. Each member is initialised like a fresh
+``nn.Linear`` (uniform in ``+-1/sqrt(in)`` for weight and bias), so an ensemble of K layers is
+distributed exactly like K separate ``nn.Linear`` layers.
 """
 
 from __future__ import annotations

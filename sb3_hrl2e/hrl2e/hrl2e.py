@@ -111,6 +111,11 @@ class HRL2E(HierarchicalAlgorithm):
     - Exploration noise is Gaussian and the noisy goal/action is clamped to its range (HIRO/HRL2E
       code); Algorithm 1's ``clip(N(0, sigma), -d, d)`` on the goal noise is not applied.
 
+    Speed: the K members are stacked (one batched matmul per layer, ``sb3_hrl2e.common.vectorized``),
+    and ``train()`` runs with subnormal floats flushed to zero on its thread and zeroed in the
+    optimizers' state every 100 updates (``sb3_hrl2e.common.numerics``): values below 1.2e-38
+    become 0, which keeps dead ReLU units from slowing the CPU down as training goes on.
+
     Noise is expressed relative to each space's half-range (actions and goals are normalised to
     [-1, 1]); the defaults are these absolute values divided by the bound (exploration std 1 on
     both levels: HIRO code, research/efficient-hrl ``configs/base_uvf.gin`` and
