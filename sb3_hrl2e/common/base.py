@@ -15,7 +15,7 @@ from stable_baselines3.common.type_aliases import GymEnv, Schedule
 from stable_baselines3.common.vec_env import VecEnv
 
 from sb3_hrl2e.common.io import CheckedSaveLoadMixin
-from sb3_hrl2e.common.numerics import check_finite, zero_subnormal_state
+from sb3_hrl2e.common.numerics import check_finite, subnormals_flushed, zero_subnormal_state
 from sb3_hrl2e.common.wrappers import (
     GoalConditionedAntWrapper,
     make_goal_conditioned_env,
@@ -222,12 +222,33 @@ class HierarchicalAlgorithm(CheckedSaveLoadMixin, OffPolicyAlgorithm):
         network.optimizer.step()
         return loss.item()
 
-    def _zero_subnormal_optimizer_state(self) -> None:
-        """Every ``SUBNORMAL_ZEROING_INTERVAL`` updates: zero the subnormal entries of every optimizer's
-        state (``zero_subnormal_state``), which would otherwise slow the CPU down as units die."""
-        if self._n_updates % SUBNORMAL_ZEROING_INTERVAL == 0:
-            for network in self.policy.trained_networks:
-                zero_subnormal_state(network.optimizer)
+    def train(self, gradient_steps: int, batch_size: int = 100) -> None:
+        """SB3's training call: ``gradient_steps`` updates (``_gradient_update``), run with subnormal
+        floats flushed to zero and, every ``SUBNORMAL_ZEROING_INTERVAL`` updates, zeroed in every
+        optimizer's state (``sb3_hrl2e.common.numerics``: up to 1.5x faster on CPU); then the means
+        of the updates' logs and the algorithm's own statistics (``_record_train_stats``)."""
+        self.policy.set_training_mode(True)
+        self._update_learning_rate()
+        logs: dict[str, list[float]] = {}
+        with subnormals_flushed():
+            for _ in range(gradient_steps):
+                self._n_updates += 1
+                for key, value in self._gradient_update(batch_size).items():
+                    logs.setdefault(key, []).append(value)
+                if self._n_updates % SUBNORMAL_ZEROING_INTERVAL == 0:
+                    for network in self.policy.trained_networks:
+                        zero_subnormal_state(network.optimizer)
+        self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
+        for key, values in logs.items():
+            self.logger.record(key, float(np.mean(values)))
+        self._record_train_stats()
+
+    def _gradient_update(self, batch_size: int) -> dict[str, float]:
+        """One update of the networks due at ``self._n_updates``; returns its logs."""
+        raise NotImplementedError
+
+    def _record_train_stats(self) -> None:
+        """Log what the algorithm tracks beside the losses (after each ``train()`` call)."""
 
     def _soft_update(self, *pairs: tuple[th.nn.Module, th.nn.Module]) -> None:
         """Eq. 4: ``target <- tau * online + (1 - tau) * target`` for each ``(online, target)`` pair."""

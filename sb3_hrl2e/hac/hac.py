@@ -24,7 +24,6 @@ from sb3_hrl2e.common.base import (
     check_positive_integers,
     check_positive_numbers,
 )
-from sb3_hrl2e.common.numerics import subnormals_flushed
 from sb3_hrl2e.common.vectorized import without_parameter_grads
 from sb3_hrl2e.hac.policies import HACPolicy, HACState
 from sb3_hrl2e.hac.transitions import (
@@ -429,24 +428,17 @@ class HAC(HierarchicalAlgorithm):
         self.logger.record("train/learning_rate", critic_lr)
         self.logger.record("train/actor_learning_rate", actor_lr)
 
-    def train(self, gradient_steps: int, batch_size: int = 100) -> None:
-        self.policy.set_training_mode(True)
-        self._update_learning_rate()
-        logs: dict[str, list[float]] = {}
-        with subnormals_flushed():  # see numerics.subnormals_flushed: up to 1.5x faster on CPU
-            for _ in range(gradient_steps):
-                self._n_updates += 1
-                if self.replay_buffer.size() >= batch_size:  # every step, as HRL2E's low level
-                    for key, value in self._train_level("low", batch_size).items():
-                        logs.setdefault(key, []).append(value)
-                if self._n_updates % self.c == 0 and self.high_level_replay_buffer.size() >= batch_size:  # every c steps
-                    self._n_high_level_updates += 1
-                    for key, value in self._train_level("high", batch_size).items():
-                        logs.setdefault(key, []).append(value)
-                self._zero_subnormal_optimizer_state()
-        self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
-        for key, values in logs.items():
-            self.logger.record(key, float(np.mean(values)))
+    def _gradient_update(self, batch_size: int) -> dict[str, float]:
+        """One update: the low level every step (as HRL2E's), the high level every c steps."""
+        logs: dict[str, float] = {}
+        if self.replay_buffer.size() >= batch_size:
+            logs.update(self._train_level("low", batch_size))
+        if self._n_updates % self.c == 0 and self.high_level_replay_buffer.size() >= batch_size:
+            self._n_high_level_updates += 1
+            logs.update(self._train_level("high", batch_size))
+        return logs
+
+    def _record_train_stats(self) -> None:
         if self._subgoal_successes:
             self.logger.record("rollout/subgoal_success_rate", float(np.mean(self._subgoal_successes)))
         if self._test_penalties:

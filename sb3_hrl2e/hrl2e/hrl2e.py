@@ -27,7 +27,7 @@ from sb3_hrl2e.common.base import (
 from sb3_hrl2e.common.buffers import GateDatabase, HighLevelReplayBuffer
 from sb3_hrl2e.common.correction import off_policy_correction
 from sb3_hrl2e.common.goals import gate_score, goal_transition, intrinsic_reward
-from sb3_hrl2e.common.numerics import NonFiniteError, subnormals_flushed
+from sb3_hrl2e.common.numerics import NonFiniteError
 from sb3_hrl2e.hrl2e.policies import ENSEMBLE_TARGETS, GATE_INPUTS, HierarchyState, HRL2EPolicy
 
 SelfHRL2E = TypeVar("SelfHRL2E", bound="HRL2E")
@@ -482,24 +482,17 @@ class HRL2E(HierarchicalAlgorithm):
         self.logger.record("train/learning_rate", critic_lr)
         self.logger.record("train/actor_learning_rate", actor_lr)
 
-    def train(self, gradient_steps: int, batch_size: int = 100) -> None:
-        self.policy.set_training_mode(True)
-        self._update_learning_rate()
-        logs: dict[str, list[float]] = {}
-        with subnormals_flushed():  # see numerics.subnormals_flushed: up to 1.5x faster on CPU
-            for _ in range(gradient_steps):
-                self._n_updates += 1
-                for key, value in self._train_low_level(batch_size).items():
-                    logs.setdefault(key, []).append(value)
-                if self.policy.gates is not None and self._gates_in_use and self._n_updates % self.gate_train_freq == 0:
-                    logs.setdefault("train/gates/loss", []).append(self._train_gates())
-                if self._n_updates % self.c == 0 and self.high_level_replay_buffer.size() >= batch_size:
-                    for key, value in self._train_high_level(batch_size).items():
-                        logs.setdefault(key, []).append(value)
-                self._zero_subnormal_optimizer_state()
-        self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
-        for key, values in logs.items():
-            self.logger.record(key, float(np.mean(values)))
+    def _gradient_update(self, batch_size: int) -> dict[str, float]:
+        """One update (Algorithm 1, lines 20-28): the low level, the Gates every ``gate_train_freq``
+        updates after their warm-up, the high level every c updates."""
+        logs = self._train_low_level(batch_size)
+        if self.policy.gates is not None and self._gates_in_use and self._n_updates % self.gate_train_freq == 0:
+            logs["train/gates/loss"] = self._train_gates()
+        if self._n_updates % self.c == 0 and self.high_level_replay_buffer.size() >= batch_size:
+            logs.update(self._train_high_level(batch_size))
+        return logs
+
+    def _record_train_stats(self) -> None:
         if self._intrinsic_returns:
             self.logger.record("rollout/low_level_intrinsic_return", float(np.mean(self._intrinsic_returns)))
         chosen = self._member_counts / max(1, self._member_counts.sum())
