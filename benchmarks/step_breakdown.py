@@ -1,0 +1,222 @@
+"""Where the time of a training step goes, and the fastest step the same kernels allow, for SB3's
+TD3, HIRO and HRL2E on AntMaze, side by side at each torch thread count.
+
+Run: ``python benchmarks/step_breakdown.py [--steps 400] [--threads 1 2] [--authors]``.
+
+The algorithms are built, warmed up and counted (FLOPs per step) as in ``throughput.py``. Then,
+at each thread count and for each algorithm, in ms per env step, over ``--steps`` steps each:
+
+- ``wall``: ``learn()`` (an env step and a ``train()`` call per step), timed as ``throughput.py``
+  times it; ``rollout``: the same with ``train()`` skipped (env step, acting, SB3's loop, buffers);
+- in a second run, every ATen op that Python or the autograd engine calls is timed
+  (``KernelTimer``, a ``TorchDispatchMode``), in three classes: ``matmul`` (``bmm``, ``baddbmm``,
+  ``mm``, ``addmm``, with the copy of a fused bias), ``optim`` (the ops inside
+  ``Optimizer.step``) and ``other`` (ReLUs and their backward, bias gradients, losses, Polyak
+  averaging, noise, sampling moves, ...); ``outside`` = ``wall`` less the three: Python, the
+  autograd engine's bookkeeping, the MuJoCo step and SB3's loop;
+- ``alone``: the same matmul calls on their own, each distinct call (op and operand layouts)
+  timed in a loop on operands that stay in cache, times its count;
+- ``env``: the raw ``env.step`` of the task with random actions.
+
+``floor`` = the lesser of ``matmul`` and ``alone``, plus ``optim``, plus ``env``: a step needs at
+least its matmuls, its optimizer's memory-bound pass and the physics. The FLOP rate (of the
+analytic count) and the ratio to TD3's ``wall`` at that floor are the best an implementation on
+these kernels could reach. For each of issue 11's goals the script prints the step time the goal
+needs and what that leaves after the floor; below each table, the most expensive ``other`` ops.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from collections import Counter
+
+import torch as th
+from torch.optim.optimizer import register_optimizer_step_post_hook, register_optimizer_step_pre_hook
+from torch.utils._python_dispatch import TorchDispatchMode
+
+import throughput as tp
+from sb3_hrl2e.common.wrappers import make_goal_conditioned_env
+
+MATMULS = {"bmm", "baddbmm", "mm", "addmm"}
+CLASSES = ("matmul", "optimizer", "other")
+
+
+class KernelTimer(TorchDispatchMode):
+    """Times every ATen op that reaches the dispatcher from Python or the autograd engine (what an
+    op calls inside itself is part of its time), by class and, for ``other``, by op; an op inside
+    ``Optimizer.step`` (global step hooks) is ``optimizer``. Records each matmul call's layouts."""
+
+    def __init__(self):
+        super().__init__()
+        self.times = dict.fromkeys(CLASSES, 0.0)
+        self.other_ops: Counter = Counter()  # op name -> seconds
+        self.matmul_calls: Counter = Counter()  # (op, operand layouts, kwargs) -> calls
+        self.in_optimizer = False
+
+    def __torch_dispatch__(self, func, types, args=(), kwargs=None):
+        kwargs = kwargs or {}
+        start = time.perf_counter()
+        out = func(*args, **kwargs)
+        elapsed = time.perf_counter() - start
+        name = func.__name__.split(".")[0]
+        kind = "optimizer" if self.in_optimizer else "matmul" if name in MATMULS else "other"
+        self.times[kind] += elapsed
+        if kind == "matmul":
+            self.matmul_calls[(func, tuple(layout(a) for a in args), tuple(sorted(kwargs.items())))] += 1
+        elif kind == "other":
+            self.other_ops[name] += elapsed
+        return out
+
+    def __enter__(self):
+        def pre(*_):
+            self.in_optimizer = True
+
+        def post(*_):
+            self.in_optimizer = False
+
+        self._hooks = [register_optimizer_step_pre_hook(pre), register_optimizer_step_post_hook(post)]
+        return super().__enter__()
+
+    def __exit__(self, *exc):
+        for hook in self._hooks:
+            hook.remove()
+        return super().__exit__(*exc)
+
+
+def layout(arg):
+    """A tensor argument as its (shape, strides); anything else as it is."""
+    return (tuple(arg.shape), tuple(arg.stride())) if isinstance(arg, th.Tensor) else arg
+
+
+def operand(spec):
+    """A random tensor with a recorded layout (a broadcast bias keeps its zero strides)."""
+    if not (isinstance(spec, tuple) and len(spec) == 2 and isinstance(spec[0], tuple)):
+        return spec
+    shape, strides = spec
+    size = 1 + sum((n - 1) * stride for n, stride in zip(shape, strides))
+    return th.randn(size).as_strided(shape, strides)
+
+
+def matmuls_alone(calls: Counter, repeats: int = 20) -> float:
+    """Seconds the recorded matmul calls take on their own: each distinct call timed in a loop on
+    operands that stay in cache (best of 3 loops), times its count."""
+    total = 0.0
+    for (func, specs, kwargs), count in calls.items():
+        args, kwargs = [operand(spec) for spec in specs], dict(kwargs)
+        func(*args, **kwargs)
+        best = float("inf")
+        for _ in range(3):
+            start = time.perf_counter()
+            for _ in range(repeats):
+                func(*args, **kwargs)
+            best = min(best, (time.perf_counter() - start) / repeats)
+        total += best * count
+    return total
+
+
+def ms_per_step(model, steps: int, train: bool = True) -> float:
+    """ms per env step of ``model.learn(steps)``; with ``train=False``, ``train()`` is skipped."""
+    if not train:
+        model.train = lambda *args, **kwargs: None
+    try:
+        start = time.perf_counter()
+        model.learn(steps, reset_num_timesteps=False)
+        return (time.perf_counter() - start) / steps * 1e3
+    finally:
+        if not train:
+            del model.train
+
+
+def timed_ops(model, steps: int) -> tuple[dict[str, float], Counter]:
+    """ms per env step of each class of ops over ``steps`` training steps, with ``alone``; and the
+    ``other`` ops by name (ms per step)."""
+    with KernelTimer() as timer:
+        model.learn(steps, reset_num_timesteps=False)
+    times = {kind: value / steps * 1e3 for kind, value in timer.times.items()}
+    times["alone"] = matmuls_alone(timer.matmul_calls) / steps * 1e3
+    return times, Counter({name: value / steps * 1e3 for name, value in timer.other_ops.items()})
+
+
+def env_step_ms(steps: int, seed: int = 0) -> float:
+    """ms per raw ``env.step`` of the benchmark's task, random actions, resets included."""
+    env = make_goal_conditioned_env(tp.ENV)
+    env.reset(seed=seed)
+    env.action_space.seed(seed)
+    actions = [env.action_space.sample() for _ in range(steps)]
+    start = time.perf_counter()
+    for action in actions:
+        _, _, terminated, truncated, _ = env.step(action)
+        if terminated or truncated:
+            env.reset()
+    return (time.perf_counter() - start) / steps * 1e3
+
+
+def report_goal(goal: str, needed_ms: float, floor_ms: float, wall_ms: float) -> None:
+    """The step time a goal needs, and what it leaves beyond the floor against what that part takes now."""
+    left = needed_ms - floor_ms
+    print(f"{'':>7} goal {goal}: needs <= {needed_ms:.2f} ms/step, which leaves {left:.2f} ms beyond the floor "
+          f"({floor_ms:.2f}) for what takes {wall_ms - floor_ms:.2f} ms now")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--steps", type=int, default=400, help="training steps per measurement")
+    parser.add_argument("--warmup", type=int, default=200, help="training steps before measuring")
+    parser.add_argument("--learning-starts", type=int, default=1000, help="random steps before learning")
+    parser.add_argument("--threads", type=int, nargs="+", default=[1, 2], help="torch thread counts")
+    parser.add_argument("--authors", action="store_true", help="also HIRO and HRL2E with the HRL2E authors' preset")
+    args = parser.parse_args()
+    names = ["TD3", "HIRO", "HRL2E"] + ([f"HIRO{tp.AUTHORS}", f"HRL2E{tp.AUTHORS}"] if args.authors else [])
+
+    probe = tp.HRL2E(make_goal_conditioned_env(tp.ENV), learning_starts=1, policy_kwargs=dict(net_arch=tp.NET_ARCH), buffer_size=1000)
+    dims = tp.Dims(S=probe.state_dim, G=len(probe.goal_indices), A=probe.action_space.shape[0],
+                   O=probe.observation_space.shape[0], hidden=tp.NET_ARCH, B=tp.BATCH, gate_B=probe.gate_batch_size,
+                   K=3, c=probe.c, d=probe.policy_delay, n_candidates=probe.n_correction_candidates)
+    del probe
+    flops = {"TD3": sum(tp.flops_per_step_td3(dims.O, dims.A, tp.NET_ARCH, tp.BATCH, 2).values())}
+    for name in names[1:]:
+        flops[name] = sum(tp.flops_per_step_hrl2e(tp.variant_dims(name, dims), gates=not name.startswith("HIRO")).values())
+
+    models = {name: tp.build(name, args.learning_starts) for name in names}
+    for model in models.values():
+        model.learn(args.learning_starts + args.warmup)
+    print(f"torch {th.__version__}; task {tp.ENV}, nets {tp.NET_ARCH}, batch {tp.BATCH}; {args.steps} steps per "
+          f"measurement after {args.learning_starts} random + {args.warmup} warm-up steps; ms per env step\n")
+    print(f"{'threads':>7} {'algo':<14} {'wall':>6} {'rollout':>7} | {'matmul':>6} {'alone':>6} {'optim':>6} "
+          f"{'other':>6} {'outside':>7} | {'env':>5} {'floor':>6} {'GFLOP/s':>8} {'of bmm':>6} {'vs TD3':>6}", flush=True)
+    for threads in args.threads:
+        th.set_num_threads(threads)
+        bmm_before, _ = tp.matmul_flops_per_second()
+        env = env_step_ms(args.steps)
+        wall = {name: ms_per_step(model, args.steps) for name, model in models.items()}
+        rollout = {name: ms_per_step(model, args.steps, train=False) for name, model in models.items()}
+        timed = {name: timed_ops(model, args.steps) for name, model in models.items()}
+        bmm_after, _ = tp.matmul_flops_per_second()
+        bmm = (bmm_before + bmm_after) / 2
+        floors = {}
+        for name in names:
+            p = timed[name][0]
+            floors[name] = min(p["matmul"], p["alone"]) + p["optimizer"] + env
+            outside = wall[name] - p["matmul"] - p["optimizer"] - p["other"]
+            rate = flops[name] / floors[name] * 1e3
+            print(f"{threads:>7} {name:<14} {wall[name]:>6.2f} {rollout[name]:>7.2f} | {p['matmul']:>6.2f} "
+                  f"{p['alone']:>6.2f} {p['optimizer']:>6.2f} {p['other']:>6.2f} {outside:>7.2f} | {env:>5.2f} "
+                  f"{floors[name]:>6.2f} {rate / 1e9:>8.1f} {rate / bmm:>6.0%} {wall['TD3'] / floors[name]:>5.2f}x",
+                  flush=True)
+        print(f"{'':>7} machine: bmm (3,100,300)x(3,300,300) {bmm / 1e9:.1f} GFLOP/s "
+              f"({bmm_before / 1e9:.1f} before, {bmm_after / 1e9:.1f} after)")
+        for name in names[1:]:
+            top = ", ".join(f"{op} {ms:.2f}" for op, ms in timed[name][1].most_common(6))
+            print(f"{'':>7} {name} other ops (ms/step): {top}")
+        for (name, goal_threads), goal in sorted(tp.GOALS.items()):
+            if goal_threads == threads and name in names:
+                report_goal(f"{name} >= {goal:.2f}x TD3", wall["TD3"] / goal, floors[name], wall[name])
+        for (name, goal_threads), share in sorted(tp.BMM_GOALS.items()):
+            if goal_threads == threads and name in names:
+                report_goal(f"{name} >= {share:.0%} of bmm", flops[name] / (share * bmm) * 1e3, floors[name], wall[name])
+        print(flush=True)
+
+
+if __name__ == "__main__":
+    main()
