@@ -8,21 +8,22 @@ at each thread count and for each algorithm, in ms per env step, over ``--steps`
 
 - ``wall``: ``learn()`` (an env step and a ``train()`` call per step), timed as ``throughput.py``
   times it; ``rollout``: the same with ``train()`` skipped (env step, acting, SB3's loop, buffers);
-- in a second run, every ATen op that Python or the autograd engine calls is timed
+- in a second run every ATen op that Python or the autograd engine calls is timed
   (``KernelTimer``, a ``TorchDispatchMode``), in three classes: ``matmul`` (``bmm``, ``baddbmm``,
   ``mm``, ``addmm``, with the copy of a fused bias), ``optim`` (the ops inside
   ``Optimizer.step``) and ``other`` (ReLUs and their backward, bias gradients, losses, Polyak
-  averaging, noise, sampling moves, ...); ``outside`` = ``wall`` less the three: Python, the
-  autograd engine's bookkeeping, the MuJoCo step and SB3's loop;
+  averaging, noise, sampling moves, ...). The timer's own Python work between the ops evicts
+  their data from the caches, so these in-step times are high by up to a third for the matmuls;
+  they say where the time goes, not how little it could be;
 - ``alone``: the same matmul calls on their own, each distinct call (op and operand layouts)
   timed in a loop on operands that stay in cache, times its count;
 - ``env``: the raw ``env.step`` of the task with random actions.
 
-``floor`` = the lesser of ``matmul`` and ``alone``, plus ``optim``, plus ``env``: a step needs at
-least its matmuls, its optimizer's memory-bound pass and the physics. The FLOP rate (of the
-analytic count) and the ratio to TD3's ``wall`` at that floor are the best an implementation on
-these kernels could reach. For each of issue 11's goals the script prints the step time the goal
-needs and what that leaves after the floor; below each table, the most expensive ``other`` ops.
+``floor`` = ``alone`` + ``optim`` + ``env``: a step needs at least its matmuls, its optimizer's
+memory-bound pass and the physics. The FLOP rate (of the analytic count) and the ratio to TD3's
+``wall`` at that floor are the best an implementation on these kernels could reach. For each of
+issue 11's goals the script prints the step time the goal needs and what that leaves beyond the
+floor; below each table, the most expensive ``other`` ops.
 """
 
 from __future__ import annotations
@@ -183,8 +184,9 @@ def main() -> None:
         model.learn(args.learning_starts + args.warmup)
     print(f"torch {th.__version__}; task {tp.ENV}, nets {tp.NET_ARCH}, batch {tp.BATCH}; {args.steps} steps per "
           f"measurement after {args.learning_starts} random + {args.warmup} warm-up steps; ms per env step\n")
-    print(f"{'threads':>7} {'algo':<14} {'wall':>6} {'rollout':>7} | {'matmul':>6} {'alone':>6} {'optim':>6} "
-          f"{'other':>6} {'outside':>7} | {'env':>5} {'floor':>6} {'GFLOP/s':>8} {'of bmm':>6} {'vs TD3':>6}", flush=True)
+    print(f"{'threads':>7} {'algo':<14} {'wall':>6} {'rollout':>7} | {'matmul':>6} {'optim':>6} {'other':>6} | "
+          f"{'alone':>6} {'env':>5} {'floor':>6} {'GFLOP/s':>8} {'of bmm':>6} {'vs TD3':>6}")
+    print(f"{'':>31}(timed in the step)    (floor = alone + optim + env)", flush=True)
     for threads in args.threads:
         th.set_num_threads(threads)
         bmm_before, _ = tp.matmul_flops_per_second()
@@ -197,13 +199,11 @@ def main() -> None:
         floors = {}
         for name in names:
             p = timed[name][0]
-            floors[name] = min(p["matmul"], p["alone"]) + p["optimizer"] + env
-            outside = wall[name] - p["matmul"] - p["optimizer"] - p["other"]
+            floors[name] = p["alone"] + p["optimizer"] + env
             rate = flops[name] / floors[name] * 1e3
             print(f"{threads:>7} {name:<14} {wall[name]:>6.2f} {rollout[name]:>7.2f} | {p['matmul']:>6.2f} "
-                  f"{p['alone']:>6.2f} {p['optimizer']:>6.2f} {p['other']:>6.2f} {outside:>7.2f} | {env:>5.2f} "
-                  f"{floors[name]:>6.2f} {rate / 1e9:>8.1f} {rate / bmm:>6.0%} {wall['TD3'] / floors[name]:>5.2f}x",
-                  flush=True)
+                  f"{p['optimizer']:>6.2f} {p['other']:>6.2f} | {p['alone']:>6.2f} {env:>5.2f} {floors[name]:>6.2f} "
+                  f"{rate / 1e9:>8.1f} {rate / bmm:>6.0%} {wall['TD3'] / floors[name]:>5.2f}x", flush=True)
         print(f"{'':>7} machine: bmm (3,100,300)x(3,300,300) {bmm / 1e9:.1f} GFLOP/s "
               f"({bmm_before / 1e9:.1f} before, {bmm_after / 1e9:.1f} after)")
         for name in names[1:]:
