@@ -7,7 +7,8 @@ The algorithms are built, warmed up and counted (FLOPs per step) as in ``through
 at each thread count and for each algorithm, in ms per env step, over ``--steps`` steps each:
 
 - ``wall``: ``learn()`` (an env step and a ``train()`` call per step), timed as ``throughput.py``
-  times it; ``rollout``: the same with ``train()`` skipped (env step, acting, SB3's loop, buffers);
+  times it, in ``--rounds`` slices with the algorithms taking turns; ``rollout``: the same with
+  ``train()`` skipped (env step, acting, SB3's loop, buffers);
 - in a second run every ATen op that Python or the autograd engine calls is timed
   (``KernelTimer``, a ``TorchDispatchMode``), in three classes: ``matmul`` (``bmm``, ``baddbmm``,
   ``mm``, ``addmm``, with the copy of a fused bias), ``optim`` (the ops inside
@@ -16,7 +17,7 @@ at each thread count and for each algorithm, in ms per env step, over ``--steps`
   their data from the caches, so these in-step times are high by up to a third for the matmuls;
   they say where the time goes, not how little it could be;
 - ``alone``: the same matmul calls on their own, each distinct call (op and operand layouts)
-  timed in a loop on operands that stay in cache, times its count;
+  timed in a loop on operands that stay in cache, times its count (the better of two passes);
 - ``env``: the raw ``env.step`` of the task with random actions.
 
 ``floor`` = ``alone`` + ``optim`` + ``env``: a step needs at least its matmuls, its optimizer's
@@ -129,14 +130,14 @@ def ms_per_step(model, steps: int, train: bool = True) -> float:
             del model.train
 
 
-def timed_ops(model, steps: int) -> tuple[dict[str, float], Counter]:
-    """ms per env step of each class of ops over ``steps`` training steps, with ``alone``; and the
-    ``other`` ops by name (ms per step)."""
+def timed_ops(model, steps: int) -> tuple[dict[str, float], Counter, Counter]:
+    """Over ``steps`` training steps: ms per env step of each class of ops and of the matmuls
+    alone, the ``other`` ops by name (ms per step), and the matmul calls."""
     with KernelTimer() as timer:
         model.learn(steps, reset_num_timesteps=False)
     times = {kind: value / steps * 1e3 for kind, value in timer.times.items()}
     times["alone"] = matmuls_alone(timer.matmul_calls) / steps * 1e3
-    return times, Counter({name: value / steps * 1e3 for name, value in timer.other_ops.items()})
+    return times, Counter({name: value / steps * 1e3 for name, value in timer.other_ops.items()}), timer.matmul_calls
 
 
 def env_step_ms(steps: int, seed: int = 0) -> float:
@@ -165,6 +166,7 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=400, help="training steps per measurement")
     parser.add_argument("--warmup", type=int, default=200, help="training steps before measuring")
     parser.add_argument("--learning-starts", type=int, default=1000, help="random steps before learning")
+    parser.add_argument("--rounds", type=int, default=4, help="slices the wall and rollout times are taken in, the algorithms taking turns")
     parser.add_argument("--threads", type=int, nargs="+", default=[1, 2], help="torch thread counts")
     parser.add_argument("--authors", action="store_true", help="also HIRO and HRL2E with the HRL2E authors' preset")
     args = parser.parse_args()
@@ -191,9 +193,14 @@ def main() -> None:
         th.set_num_threads(threads)
         bmm_before, _ = tp.matmul_flops_per_second()
         env = env_step_ms(args.steps)
-        wall = {name: ms_per_step(model, args.steps) for name, model in models.items()}
-        rollout = {name: ms_per_step(model, args.steps, train=False) for name, model in models.items()}
+        wall, rollout = dict.fromkeys(names, 0.0), dict.fromkeys(names, 0.0)
+        for _ in range(args.rounds):  # the algorithms take turns, so a drifting machine slows them alike
+            for name, model in models.items():
+                wall[name] += ms_per_step(model, args.steps // args.rounds) / args.rounds
+                rollout[name] += ms_per_step(model, args.steps // args.rounds, train=False) / args.rounds
         timed = {name: timed_ops(model, args.steps) for name, model in models.items()}
+        for name, (times, _, calls) in timed.items():  # matmuls alone: the better of two passes, far apart in time
+            times["alone"] = min(times["alone"], matmuls_alone(calls) / args.steps * 1e3)
         bmm_after, _ = tp.matmul_flops_per_second()
         bmm = (bmm_before + bmm_after) / 2
         floors = {}
