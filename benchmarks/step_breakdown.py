@@ -9,15 +9,15 @@ at each thread count and for each algorithm, in ms per env step, over ``--steps`
 - ``wall``: ``learn()`` (an env step and a ``train()`` call per step), timed as ``throughput.py``
   times it, in ``--rounds`` slices with the algorithms taking turns; ``rollout``: the same with
   ``train()`` skipped (env step, acting, SB3's loop, buffers);
-- in a second run every ATen op that Python or the autograd engine calls is timed
-  (``KernelTimer``, a ``TorchDispatchMode``), in three classes: ``matmul`` (``bmm``, ``baddbmm``,
-  ``mm``, ``addmm``, with the copy of a fused bias), ``optim`` (the ops inside
-  ``Optimizer.step``) and ``other`` (ReLUs and their backward, bias gradients, losses, Polyak
-  averaging, noise, sampling moves, ...). The timer's own Python work between the ops evicts
-  their data from the caches, so these in-step times are high by up to a third for the matmuls;
-  they say where the time goes, not how little it could be;
-- ``alone``: the same matmul calls on their own, each distinct call (op and operand layouts)
-  timed in a loop on operands that stay in cache, times its count (the better of two passes);
+- under ``torch.profiler``, the kernel-level ATen ops (an ``aten::`` op not called by another
+  one, with what it calls) in three classes: ``matmul`` (``bmm``, ``baddbmm``, ``mm``,
+  ``addmm``, and ops that call them, such as ``linear``; with the copy of a fused bias), ``optim``
+  (the ops inside ``Optimizer.step``) and ``other`` (ReLUs and their backward, bias gradients,
+  losses, Polyak averaging, noise, sampling moves, ...). The profiler's own cost per op is small
+  against these, but it makes the profiled step a little slower than ``wall``;
+- ``alone``: the matmul calls of as many more steps (recorded by ``MatmulRecorder``, a
+  ``TorchDispatchMode``) on their own, each distinct call (op and operand layouts) timed in a loop
+  on operands that stay in cache, times its count (the better of two passes);
 - ``env``: the raw ``env.step`` of the task with random actions.
 
 ``floor`` = ``alone`` + ``optim`` + ``env``: a step needs at least its matmuls, its optimizer's
@@ -34,56 +34,57 @@ import time
 from collections import Counter
 
 import torch as th
-from torch.optim.optimizer import register_optimizer_step_post_hook, register_optimizer_step_pre_hook
+from torch.profiler import ProfilerActivity, profile
 from torch.utils._python_dispatch import TorchDispatchMode
 
 import throughput as tp
 from sb3_hrl2e.common.wrappers import make_goal_conditioned_env
 
 MATMULS = {"bmm", "baddbmm", "mm", "addmm"}
+ATEN_MATMULS = {f"aten::{name}" for name in MATMULS}
 CLASSES = ("matmul", "optimizer", "other")
 
 
-class KernelTimer(TorchDispatchMode):
-    """Times every ATen op that reaches the dispatcher from Python or the autograd engine (what an
-    op calls inside itself is part of its time), by class and, for ``other``, by op; an op inside
-    ``Optimizer.step`` (global step hooks) is ``optimizer``. Records each matmul call's layouts."""
+class MatmulRecorder(TorchDispatchMode):
+    """Counts the matmul calls that reach the dispatcher (from Python or the autograd engine) by
+    op, operand layouts and keyword arguments, so that they can be replayed on their own."""
 
     def __init__(self):
         super().__init__()
-        self.times = dict.fromkeys(CLASSES, 0.0)
-        self.other_ops: Counter = Counter()  # op name -> seconds
-        self.matmul_calls: Counter = Counter()  # (op, operand layouts, kwargs) -> calls
-        self.in_optimizer = False
+        self.calls: Counter = Counter()
 
     def __torch_dispatch__(self, func, types, args=(), kwargs=None):
         kwargs = kwargs or {}
-        start = time.perf_counter()
-        out = func(*args, **kwargs)
-        elapsed = time.perf_counter() - start
-        name = func.__name__.split(".")[0]
-        kind = "optimizer" if self.in_optimizer else "matmul" if name in MATMULS else "other"
-        self.times[kind] += elapsed
-        if kind == "matmul":
-            self.matmul_calls[(func, tuple(layout(a) for a in args), tuple(sorted(kwargs.items())))] += 1
-        elif kind == "other":
-            self.other_ops[name] += elapsed
-        return out
+        if func.__name__.split(".")[0] in MATMULS:
+            self.calls[(func, tuple(layout(a) for a in args), tuple(sorted(kwargs.items())))] += 1
+        return func(*args, **kwargs)
 
-    def __enter__(self):
-        def pre(*_):
-            self.in_optimizer = True
 
-        def post(*_):
-            self.in_optimizer = False
+def is_matmul(event) -> bool:
+    """A profiler event that is a matmul or calls one (``aten::linear`` calls ``aten::addmm``)."""
+    return event.name in ATEN_MATMULS or any(is_matmul(child) for child in event.cpu_children)
 
-        self._hooks = [register_optimizer_step_pre_hook(pre), register_optimizer_step_post_hook(post)]
-        return super().__enter__()
 
-    def __exit__(self, *exc):
-        for hook in self._hooks:
-            hook.remove()
-        return super().__exit__(*exc)
+def op_times(events) -> tuple[dict[str, float], Counter]:
+    """Seconds in the kernel-level ATen ops of a profile (an ``aten::`` op not called by another
+    one, with what it calls), by class, and the ``other`` ones by name."""
+    times, other = dict.fromkeys(CLASSES, 0.0), Counter()
+    for event in events:
+        if not event.name.startswith("aten::"):
+            continue
+        nested, in_optimizer, parent = False, False, event.cpu_parent
+        while parent is not None:
+            nested = nested or parent.name.startswith("aten::")
+            in_optimizer = in_optimizer or parent.name.startswith("Optimizer.step")
+            parent = parent.cpu_parent
+        if nested:
+            continue
+        seconds = event.cpu_time_total * 1e-6
+        kind = "optimizer" if in_optimizer else "matmul" if is_matmul(event) else "other"
+        times[kind] += seconds
+        if kind == "other":
+            other[event.name.removeprefix("aten::")] += seconds
+    return times, other
 
 
 def layout(arg):
@@ -131,13 +132,17 @@ def ms_per_step(model, steps: int, train: bool = True) -> float:
 
 
 def timed_ops(model, steps: int) -> tuple[dict[str, float], Counter, Counter]:
-    """Over ``steps`` training steps: ms per env step of each class of ops and of the matmuls
-    alone, the ``other`` ops by name (ms per step), and the matmul calls."""
-    with KernelTimer() as timer:
+    """Over ``steps`` training steps under ``torch.profiler``: ms per env step of each class of
+    ops, and the ``other`` ops by name; over as many more, the matmul calls, with the ms per step
+    they take alone."""
+    with profile(activities=[ProfilerActivity.CPU]) as prof:
         model.learn(steps, reset_num_timesteps=False)
-    times = {kind: value / steps * 1e3 for kind, value in timer.times.items()}
-    times["alone"] = matmuls_alone(timer.matmul_calls) / steps * 1e3
-    return times, Counter({name: value / steps * 1e3 for name, value in timer.other_ops.items()}), timer.matmul_calls
+    times, other = op_times(prof.events())
+    with MatmulRecorder() as recorder:
+        model.learn(steps, reset_num_timesteps=False)
+    result = {kind: value / steps * 1e3 for kind, value in times.items()}
+    result["alone"] = matmuls_alone(recorder.calls) / steps * 1e3
+    return result, Counter({name: value / steps * 1e3 for name, value in other.items()}), recorder.calls
 
 
 def env_step_ms(steps: int, seed: int = 0) -> float:
@@ -188,7 +193,7 @@ def main() -> None:
           f"measurement after {args.learning_starts} random + {args.warmup} warm-up steps; ms per env step\n")
     print(f"{'threads':>7} {'algo':<14} {'wall':>6} {'rollout':>7} | {'matmul':>6} {'optim':>6} {'other':>6} | "
           f"{'alone':>6} {'env':>5} {'floor':>6} {'GFLOP/s':>8} {'of bmm':>6} {'vs TD3':>6}")
-    print(f"{'':>31}(timed in the step)    (floor = alone + optim + env)", flush=True)
+    print(f"{'':>31}(profiled in the step)    (floor = alone + optim + env)", flush=True)
     for threads in args.threads:
         th.set_num_threads(threads)
         bmm_before, _ = tp.matmul_flops_per_second()
