@@ -18,13 +18,18 @@ at each thread count and for each algorithm, in ms per env step, over ``--steps`
 - ``alone``: the matmul calls of as many more steps (recorded by ``MatmulRecorder``, a
   ``TorchDispatchMode``) on their own, each distinct call (op and operand layouts) timed in a loop
   on operands that stay in cache, times its count (the better of two passes);
-- ``env``: the raw ``env.step`` of the task with random actions.
+- ``env``: the raw ``env.step`` of the task with random actions;
+- ``8-8``: ``wall`` of the same algorithm with 8-8 networks (taking its turn in the same rounds):
+  what a step costs when its arithmetic is nearly free, i.e. Python, dispatch, autograd, the env,
+  SB3's loop and the buffers.
 
 ``floor`` = ``alone`` + ``optim`` + ``env``: a step needs at least its matmuls, its optimizer's
 memory-bound pass and the physics. The FLOP rate (of the analytic count) and the ratio to TD3's
-``wall`` at that floor are the best an implementation on these kernels could reach. For each of
-issue 11's goals the script prints the step time the goal needs and what that leaves beyond the
-floor; below each table, the most expensive ``other`` ops.
+``wall`` at that floor are the best an implementation on these kernels could reach. ``eager`` =
+``alone`` + ``optim`` + ``8-8``: the same with the fixed per-step cost of today's eager code, the
+best it could do if its matmuls ran in the step as fast as alone and its elementwise ops were free.
+For each of issue 11's goals the script prints the step time the goal needs against both; below
+each table, the most expensive ``other`` ops.
 """
 
 from __future__ import annotations
@@ -43,6 +48,7 @@ from sb3_hrl2e.common.wrappers import make_goal_conditioned_env
 MATMULS = {"bmm", "baddbmm", "mm", "addmm"}
 ATEN_MATMULS = {f"aten::{name}" for name in MATMULS}
 CLASSES = ("matmul", "optimizer", "other")
+TINY = (8, 8)  # networks whose arithmetic is nearly free: what is left is the per-step overhead
 
 
 class MatmulRecorder(TorchDispatchMode):
@@ -159,11 +165,10 @@ def env_step_ms(steps: int, seed: int = 0) -> float:
     return (time.perf_counter() - start) / steps * 1e3
 
 
-def report_goal(goal: str, needed_ms: float, floor_ms: float, wall_ms: float) -> None:
-    """The step time a goal needs, and what it leaves beyond the floor against what that part takes now."""
-    left = needed_ms - floor_ms
-    print(f"{'':>7} goal {goal}: needs <= {needed_ms:.2f} ms/step, which leaves {left:.2f} ms beyond the floor "
-          f"({floor_ms:.2f}) for what takes {wall_ms - floor_ms:.2f} ms now")
+def report_goal(goal: str, needed_ms: float, floor_ms: float, eager_ms: float, wall_ms: float) -> None:
+    """The step time a goal needs, against the floor, the eager estimate and the step now."""
+    print(f"{'':>7} goal {goal}: needs <= {needed_ms:.2f} ms/step; floor {floor_ms:.2f}, eager {eager_ms:.2f}, "
+          f"now {wall_ms:.2f}")
 
 
 def main() -> None:
@@ -187,35 +192,40 @@ def main() -> None:
         flops[name] = sum(tp.flops_per_step_hrl2e(tp.variant_dims(name, dims), gates=not name.startswith("HIRO")).values())
 
     models = {name: tp.build(name, args.learning_starts) for name in names}
-    for model in models.values():
+    tiny = {name: tp.build(name, args.learning_starts, net_arch=TINY) for name in names}
+    for model in [*models.values(), *tiny.values()]:
         model.learn(args.learning_starts + args.warmup)
     print(f"torch {th.__version__}; task {tp.ENV}, nets {tp.NET_ARCH}, batch {tp.BATCH}; {args.steps} steps per "
           f"measurement after {args.learning_starts} random + {args.warmup} warm-up steps; ms per env step\n")
-    print(f"{'threads':>7} {'algo':<14} {'wall':>6} {'rollout':>7} | {'matmul':>6} {'optim':>6} {'other':>6} | "
-          f"{'alone':>6} {'env':>5} {'floor':>6} {'GFLOP/s':>8} {'of bmm':>6} {'vs TD3':>6}")
-    print(f"{'':>31}(profiled in the step)    (floor = alone + optim + env)", flush=True)
+    print(f"{'threads':>7} {'algo':<14} {'wall':>6} {'rollout':>7} {'8-8':>5} | {'matmul':>6} {'optim':>6} {'other':>6} | "
+          f"{'alone':>6} {'env':>5} {'floor':>6} {'of bmm':>6} {'vs TD3':>6} | {'eager':>6} {'of bmm':>6} {'vs TD3':>6}")
+    print(f"{'':>37}(profiled in the step)    (floor = alone + optim + env)    (eager = alone + optim + 8-8)", flush=True)
     for threads in args.threads:
         th.set_num_threads(threads)
         bmm_before, _ = tp.matmul_flops_per_second()
         env = env_step_ms(args.steps)
-        wall, rollout = dict.fromkeys(names, 0.0), dict.fromkeys(names, 0.0)
+        wall, rollout, overhead = (dict.fromkeys(names, 0.0) for _ in range(3))
+        slice_steps = args.steps // args.rounds
         for _ in range(args.rounds):  # the algorithms take turns, so a drifting machine slows them alike
-            for name, model in models.items():
-                wall[name] += ms_per_step(model, args.steps // args.rounds) / args.rounds
-                rollout[name] += ms_per_step(model, args.steps // args.rounds, train=False) / args.rounds
+            for name in names:
+                wall[name] += ms_per_step(models[name], slice_steps) / args.rounds
+                rollout[name] += ms_per_step(models[name], slice_steps, train=False) / args.rounds
+                overhead[name] += ms_per_step(tiny[name], slice_steps) / args.rounds
         timed = {name: timed_ops(model, args.steps) for name, model in models.items()}
         for name, (times, _, calls) in timed.items():  # matmuls alone: the better of two passes, far apart in time
             times["alone"] = min(times["alone"], matmuls_alone(calls) / args.steps * 1e3)
         bmm_after, _ = tp.matmul_flops_per_second()
         bmm = (bmm_before + bmm_after) / 2
-        floors = {}
+        floors, eager = {}, {}
         for name in names:
             p = timed[name][0]
             floors[name] = p["alone"] + p["optimizer"] + env
-            rate = flops[name] / floors[name] * 1e3
-            print(f"{threads:>7} {name:<14} {wall[name]:>6.2f} {rollout[name]:>7.2f} | {p['matmul']:>6.2f} "
-                  f"{p['optimizer']:>6.2f} {p['other']:>6.2f} | {p['alone']:>6.2f} {env:>5.2f} {floors[name]:>6.2f} "
-                  f"{rate / 1e9:>8.1f} {rate / bmm:>6.0%} {wall['TD3'] / floors[name]:>5.2f}x", flush=True)
+            eager[name] = p["alone"] + p["optimizer"] + overhead[name]
+            at_floor, at_eager = flops[name] / floors[name] * 1e3, flops[name] / eager[name] * 1e3
+            print(f"{threads:>7} {name:<14} {wall[name]:>6.2f} {rollout[name]:>7.2f} {overhead[name]:>5.2f} | "
+                  f"{p['matmul']:>6.2f} {p['optimizer']:>6.2f} {p['other']:>6.2f} | {p['alone']:>6.2f} {env:>5.2f} "
+                  f"{floors[name]:>6.2f} {at_floor / bmm:>6.0%} {wall['TD3'] / floors[name]:>5.2f}x | "
+                  f"{eager[name]:>6.2f} {at_eager / bmm:>6.0%} {wall['TD3'] / eager[name]:>5.2f}x", flush=True)
         print(f"{'':>7} machine: bmm (3,100,300)x(3,300,300) {bmm / 1e9:.1f} GFLOP/s "
               f"({bmm_before / 1e9:.1f} before, {bmm_after / 1e9:.1f} after)")
         for name in names[1:]:
@@ -223,10 +233,11 @@ def main() -> None:
             print(f"{'':>7} {name} other ops (ms/step): {top}")
         for (name, goal_threads), goal in sorted(tp.GOALS.items()):
             if goal_threads == threads and name in names:
-                report_goal(f"{name} >= {goal:.2f}x TD3", wall["TD3"] / goal, floors[name], wall[name])
+                report_goal(f"{name} >= {goal:.2f}x TD3", wall["TD3"] / goal, floors[name], eager[name], wall[name])
         for (name, goal_threads), share in sorted(tp.BMM_GOALS.items()):
             if goal_threads == threads and name in names:
-                report_goal(f"{name} >= {share:.0%} of bmm", flops[name] / (share * bmm) * 1e3, floors[name], wall[name])
+                report_goal(f"{name} >= {share:.0%} of bmm", flops[name] / (share * bmm) * 1e3, floors[name], eager[name],
+                            wall[name])
         print(flush=True)
 
 

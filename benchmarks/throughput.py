@@ -188,9 +188,10 @@ def settings(name: str) -> dict:
     return {}
 
 
-def build(name: str, learning_starts: int, seed: int = 0):
+def build(name: str, learning_starts: int, seed: int = 0, net_arch: Sequence[int] = tuple(NET_ARCH)):
+    """Variant ``name`` on the benchmark's task, with ``net_arch`` networks (default 300-300)."""
     env = make_goal_conditioned_env(ENV)
-    common = dict(policy_kwargs=dict(net_arch=NET_ARCH), batch_size=BATCH, learning_starts=learning_starts,
+    common = dict(policy_kwargs=dict(net_arch=list(net_arch)), batch_size=BATCH, learning_starts=learning_starts,
                   buffer_size=200_000, seed=seed, verbose=0)
     if name.startswith("TD3"):
         model = TD3("MlpPolicy", env, train_freq=1, gradient_steps=1, device="cpu", **common)
