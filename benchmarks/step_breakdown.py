@@ -1,63 +1,59 @@
-"""Where the time of a training step goes, and the fastest step the same kernels allow, for SB3's
-TD3, HIRO and HRL2E on AntMaze, side by side at each torch thread count.
+"""How fast a training step could be on these kernels, against how fast it is, for SB3's TD3,
+HIRO and HRL2E on AntMaze, side by side at each torch thread count.
 
 Run: ``python benchmarks/step_breakdown.py [--steps 400] [--threads 1 2] [--authors]``.
 
-The algorithms are built, warmed up and counted (FLOPs per step) as in ``throughput.py``. Then,
-at each thread count and for each algorithm, in ms per env step, over ``--steps`` steps each:
+Timing the ops inside a step perturbs them: ``torch.profiler`` adds about 20 us to every op (a
+(6, 100, 1) x (6, 1, 300) ``bmm`` goes from 24 to 51 us, and to 325 with ``record_shapes``), and
+a Python ``TorchDispatchMode`` timer evicts the ops' data between them. So every figure here is
+an uninstrumented timing, in ms per env step, over ``--steps`` steps per algorithm:
 
-- ``wall``: ``learn()`` (an env step and a ``train()`` call per step), timed as ``throughput.py``
-  times it, in ``--rounds`` slices with the algorithms taking turns; ``rollout``: the same with
-  ``train()`` skipped (env step, acting, SB3's loop, buffers);
-- under ``torch.profiler``, the kernel-level ATen ops (an ``aten::`` op not called by another
-  one, with what it calls) in three classes: ``matmul`` (``bmm``, ``baddbmm``, ``mm``,
-  ``addmm``, and ops that call them, such as ``linear``; with the copy of a fused bias), ``optim``
-  (the ops inside ``Optimizer.step``) and ``other`` (ReLUs and their backward, bias gradients,
-  losses, Polyak averaging, noise, sampling moves, ...). The profiler's own cost per op is small
-  against these, but it makes the profiled step a little slower than ``wall``;
-- ``alone``: the matmul calls of as many more steps (recorded by ``MatmulRecorder``, a
-  ``TorchDispatchMode``) on their own, each distinct call (op and operand layouts) timed in a loop
-  on operands that stay in cache, times its count (the better of two passes);
-- ``env``: the raw ``env.step`` of the task with random actions;
-- ``8-8``: ``wall`` of the same algorithm with 8-8 networks (taking its turn in the same rounds):
-  what a step costs when its arithmetic is nearly free, i.e. Python, dispatch, autograd, the env,
-  SB3's loop and the buffers.
+- ``wall``: ``learn()`` (an env step and a ``train()`` call per step) as ``throughput.py`` times
+  it, in ``--rounds`` slices with the algorithms taking turns; ``rollout``: the same with
+  ``train()`` skipped (env step, acting, SB3's loop, buffers); ``8-8``: ``wall`` of the same
+  algorithm with 8-8 networks, whose arithmetic is nearly free: the per-step cost of Python,
+  dispatch, autograd, the env, SB3's loop and the buffers;
+- ``matmul``: the step's matmul calls (recorded with their operand layouts by
+  ``MatmulRecorder``, a ``TorchDispatchMode``, over ``--steps`` more steps) on their own: each
+  distinct call timed in a loop on operands that stay in cache, times its count;
+- ``optim``: each optimizer's ``step()`` on its own (on a deep copy, so the model is untouched),
+  times the number of steps it took per env step;
+- ``env``: the raw ``env.step`` of the task with random actions.
 
-``floor`` = ``alone`` + ``optim`` + ``env``: a step needs at least its matmuls, its optimizer's
-memory-bound pass and the physics. The FLOP rate (of the analytic count) and the ratio to TD3's
-``wall`` at that floor are the best an implementation on these kernels could reach. ``eager`` =
-``alone`` + ``optim`` + ``8-8``: the same with the fixed per-step cost of today's eager code, the
-best it could do if its matmuls ran in the step as fast as alone and its elementwise ops were free.
-For each of issue 11's goals the script prints the step time the goal needs against both; below
-each table, the most expensive ``other`` ops.
+``floor`` = ``matmul`` + ``optim`` + ``env``: no step is faster than its matmuls, its optimizer's
+pass over the weights and the physics. ``eager`` = ``matmul`` + ``optim`` + ``8-8``: today's code
+if its matmuls ran in the step as fast as alone and its elementwise ops (ReLU, bias gradients,
+Polyak, losses) cost nothing beyond their dispatch. ``rest`` = ``wall`` - ``eager``: what those
+two take now. Each is shown with the FLOP rate it means (share of the bmm rate) and its ratio to
+TD3's ``wall``; for each of issue 11's goals the script prints the step time it needs.
 """
 
 from __future__ import annotations
 
 import argparse
+import copy
 import time
 from collections import Counter
 
 import torch as th
-from torch.profiler import ProfilerActivity, profile
+from torch.optim.optimizer import register_optimizer_step_post_hook
 from torch.utils._python_dispatch import TorchDispatchMode
 
 import throughput as tp
 from sb3_hrl2e.common.wrappers import make_goal_conditioned_env
 
 MATMULS = {"bmm", "baddbmm", "mm", "addmm"}
-ATEN_MATMULS = {f"aten::{name}" for name in MATMULS}
-CLASSES = ("matmul", "optimizer", "other")
 TINY = (8, 8)  # networks whose arithmetic is nearly free: what is left is the per-step overhead
 
 
 class MatmulRecorder(TorchDispatchMode):
     """Counts the matmul calls that reach the dispatcher (from Python or the autograd engine) by
-    op, operand layouts and keyword arguments, so that they can be replayed on their own."""
+    op, operand layouts and keyword arguments, and the ``step()`` calls of each optimizer."""
 
     def __init__(self):
         super().__init__()
         self.calls: Counter = Counter()
+        self.optimizer_steps: Counter = Counter()  # optimizer -> step() calls
 
     def __torch_dispatch__(self, func, types, args=(), kwargs=None):
         kwargs = kwargs or {}
@@ -65,32 +61,13 @@ class MatmulRecorder(TorchDispatchMode):
             self.calls[(func, tuple(layout(a) for a in args), tuple(sorted(kwargs.items())))] += 1
         return func(*args, **kwargs)
 
+    def __enter__(self):
+        self._hook = register_optimizer_step_post_hook(lambda optimizer, *_: self.optimizer_steps.update([optimizer]))
+        return super().__enter__()
 
-def is_matmul(event) -> bool:
-    """A profiler event that is a matmul or calls one (``aten::linear`` calls ``aten::addmm``)."""
-    return event.name in ATEN_MATMULS or any(is_matmul(child) for child in event.cpu_children)
-
-
-def op_times(events) -> tuple[dict[str, float], Counter]:
-    """Seconds in the kernel-level ATen ops of a profile (an ``aten::`` op not called by another
-    one, with what it calls), by class, and the ``other`` ones by name."""
-    times, other = dict.fromkeys(CLASSES, 0.0), Counter()
-    for event in events:
-        if not event.name.startswith("aten::"):
-            continue
-        nested, in_optimizer, parent = False, False, event.cpu_parent
-        while parent is not None:
-            nested = nested or parent.name.startswith("aten::")
-            in_optimizer = in_optimizer or parent.name.startswith("Optimizer.step")
-            parent = parent.cpu_parent
-        if nested:
-            continue
-        seconds = event.cpu_time_total * 1e-6
-        kind = "optimizer" if in_optimizer else "matmul" if is_matmul(event) else "other"
-        times[kind] += seconds
-        if kind == "other":
-            other[event.name.removeprefix("aten::")] += seconds
-    return times, other
+    def __exit__(self, *exc):
+        self._hook.remove()
+        return super().__exit__(*exc)
 
 
 def layout(arg):
@@ -107,20 +84,39 @@ def operand(spec):
     return th.randn(size).as_strided(shape, strides)
 
 
-def matmuls_alone(calls: Counter, repeats: int = 20) -> float:
-    """Seconds the recorded matmul calls take on their own: each distinct call timed in a loop on
-    operands that stay in cache (best of 3 loops), times its count."""
+def best_time(function, repeats: int = 20) -> float:
+    """Seconds per call of ``function``: the best of 3 loops of ``repeats`` calls, after one call."""
+    function()
+    best = float("inf")
+    for _ in range(3):
+        start = time.perf_counter()
+        for _ in range(repeats):
+            function()
+        best = min(best, (time.perf_counter() - start) / repeats)
+    return best
+
+
+def matmuls_alone(calls: Counter) -> float:
+    """Seconds the recorded matmul calls take on their own, each distinct call on operands that
+    stay in cache, times its count."""
     total = 0.0
     for (func, specs, kwargs), count in calls.items():
         args, kwargs = [operand(spec) for spec in specs], dict(kwargs)
-        func(*args, **kwargs)
-        best = float("inf")
-        for _ in range(3):
-            start = time.perf_counter()
-            for _ in range(repeats):
-                func(*args, **kwargs)
-            best = min(best, (time.perf_counter() - start) / repeats)
-        total += best * count
+        total += best_time(lambda: func(*args, **kwargs)) * count
+    return total
+
+
+def optimizers_alone(steps: Counter) -> float:
+    """Seconds the counted optimizer steps take on their own: each optimizer's ``step()`` on a deep
+    copy (parameters, gradients and state copied; missing gradients random), times its count."""
+    total = 0.0
+    for optimizer, count in steps.items():
+        clone = copy.deepcopy(optimizer)
+        for group in clone.param_groups:
+            for param in group["params"]:
+                if param.grad is None:
+                    param.grad = th.randn_like(param)
+        total += best_time(clone.step) * count
     return total
 
 
@@ -137,18 +133,12 @@ def ms_per_step(model, steps: int, train: bool = True) -> float:
             del model.train
 
 
-def timed_ops(model, steps: int) -> tuple[dict[str, float], Counter, Counter]:
-    """Over ``steps`` training steps under ``torch.profiler``: ms per env step of each class of
-    ops, and the ``other`` ops by name; over as many more, the matmul calls, with the ms per step
-    they take alone."""
-    with profile(activities=[ProfilerActivity.CPU]) as prof:
-        model.learn(steps, reset_num_timesteps=False)
-    times, other = op_times(prof.events())
+def kernels_alone(model, steps: int) -> tuple[float, float]:
+    """ms per env step of the matmuls and of the optimizer steps of ``steps`` training steps, each
+    on its own."""
     with MatmulRecorder() as recorder:
         model.learn(steps, reset_num_timesteps=False)
-    result = {kind: value / steps * 1e3 for kind, value in times.items()}
-    result["alone"] = matmuls_alone(recorder.calls) / steps * 1e3
-    return result, Counter({name: value / steps * 1e3 for name, value in other.items()}), recorder.calls
+    return matmuls_alone(recorder.calls) / steps * 1e3, optimizers_alone(recorder.optimizer_steps) / steps * 1e3
 
 
 def env_step_ms(steps: int, seed: int = 0) -> float:
@@ -165,18 +155,12 @@ def env_step_ms(steps: int, seed: int = 0) -> float:
     return (time.perf_counter() - start) / steps * 1e3
 
 
-def report_goal(goal: str, needed_ms: float, floor_ms: float, eager_ms: float, wall_ms: float) -> None:
-    """The step time a goal needs, against the floor, the eager estimate and the step now."""
-    print(f"{'':>7} goal {goal}: needs <= {needed_ms:.2f} ms/step; floor {floor_ms:.2f}, eager {eager_ms:.2f}, "
-          f"now {wall_ms:.2f}")
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=400, help="training steps per measurement")
     parser.add_argument("--warmup", type=int, default=200, help="training steps before measuring")
     parser.add_argument("--learning-starts", type=int, default=1000, help="random steps before learning")
-    parser.add_argument("--rounds", type=int, default=4, help="slices the wall and rollout times are taken in, the algorithms taking turns")
+    parser.add_argument("--rounds", type=int, default=4, help="slices the wall, rollout and 8-8 times are taken in, the algorithms taking turns")
     parser.add_argument("--threads", type=int, nargs="+", default=[1, 2], help="torch thread counts")
     parser.add_argument("--authors", action="store_true", help="also HIRO and HRL2E with the HRL2E authors' preset")
     args = parser.parse_args()
@@ -197,40 +181,34 @@ def main() -> None:
         model.learn(args.learning_starts + args.warmup)
     print(f"torch {th.__version__}; task {tp.ENV}, nets {tp.NET_ARCH}, batch {tp.BATCH}; {args.steps} steps per "
           f"measurement after {args.learning_starts} random + {args.warmup} warm-up steps; ms per env step\n")
-    print(f"{'threads':>7} {'algo':<14} {'wall':>6} {'rollout':>7} {'8-8':>5} | {'matmul':>6} {'optim':>6} {'other':>6} | "
-          f"{'alone':>6} {'env':>5} {'floor':>6} {'of bmm':>6} {'vs TD3':>6} | {'eager':>6} {'of bmm':>6} {'vs TD3':>6}")
-    print(f"{'':>37}(profiled in the step)    (floor = alone + optim + env)    (eager = alone + optim + 8-8)", flush=True)
+    print(f"{'threads':>7} {'algo':<14} {'wall':>6} {'rollout':>7} {'8-8':>5} {'matmul':>6} {'optim':>5} {'env':>5} | "
+          f"{'floor':>6} {'of bmm':>6} {'vs TD3':>6} | {'eager':>6} {'of bmm':>6} {'vs TD3':>6} | {'rest':>5}")
+    print(f"{'':>52}(matmul + optim + env)  (matmul + optim + 8-8)  (wall - eager)", flush=True)
     for threads in args.threads:
         th.set_num_threads(threads)
         bmm_before, _ = tp.matmul_flops_per_second()
         env = env_step_ms(args.steps)
         wall, rollout, overhead = (dict.fromkeys(names, 0.0) for _ in range(3))
-        slice_steps = args.steps // args.rounds
         for _ in range(args.rounds):  # the algorithms take turns, so a drifting machine slows them alike
             for name in names:
-                wall[name] += ms_per_step(models[name], slice_steps) / args.rounds
-                rollout[name] += ms_per_step(models[name], slice_steps, train=False) / args.rounds
-                overhead[name] += ms_per_step(tiny[name], slice_steps) / args.rounds
-        timed = {name: timed_ops(model, args.steps) for name, model in models.items()}
-        for name, (times, _, calls) in timed.items():  # matmuls alone: the better of two passes, far apart in time
-            times["alone"] = min(times["alone"], matmuls_alone(calls) / args.steps * 1e3)
+                wall[name] += ms_per_step(models[name], args.steps // args.rounds) / args.rounds
+                rollout[name] += ms_per_step(models[name], args.steps // args.rounds, train=False) / args.rounds
+                overhead[name] += ms_per_step(tiny[name], args.steps // args.rounds) / args.rounds
+        alone = {name: kernels_alone(model, args.steps) for name, model in models.items()}
         bmm_after, _ = tp.matmul_flops_per_second()
         bmm = (bmm_before + bmm_after) / 2
         floors, eager = {}, {}
         for name in names:
-            p = timed[name][0]
-            floors[name] = p["alone"] + p["optimizer"] + env
-            eager[name] = p["alone"] + p["optimizer"] + overhead[name]
-            at_floor, at_eager = flops[name] / floors[name] * 1e3, flops[name] / eager[name] * 1e3
-            print(f"{threads:>7} {name:<14} {wall[name]:>6.2f} {rollout[name]:>7.2f} {overhead[name]:>5.2f} | "
-                  f"{p['matmul']:>6.2f} {p['optimizer']:>6.2f} {p['other']:>6.2f} | {p['alone']:>6.2f} {env:>5.2f} "
-                  f"{floors[name]:>6.2f} {at_floor / bmm:>6.0%} {wall['TD3'] / floors[name]:>5.2f}x | "
-                  f"{eager[name]:>6.2f} {at_eager / bmm:>6.0%} {wall['TD3'] / eager[name]:>5.2f}x", flush=True)
+            matmul, optim = alone[name]
+            floors[name], eager[name] = matmul + optim + env, matmul + optim + overhead[name]
+            cells = []
+            for ms in (floors[name], eager[name]):
+                cells.append(f"{ms:>6.2f} {flops[name] / ms * 1e3 / bmm:>6.0%} {wall['TD3'] / ms:>5.2f}x")
+            print(f"{threads:>7} {name:<14} {wall[name]:>6.2f} {rollout[name]:>7.2f} {overhead[name]:>5.2f} "
+                  f"{matmul:>6.2f} {optim:>5.2f} {env:>5.2f} | {cells[0]} | {cells[1]} | {wall[name] - eager[name]:>5.2f}",
+                  flush=True)
         print(f"{'':>7} machine: bmm (3,100,300)x(3,300,300) {bmm / 1e9:.1f} GFLOP/s "
               f"({bmm_before / 1e9:.1f} before, {bmm_after / 1e9:.1f} after)")
-        for name in names[1:]:
-            top = ", ".join(f"{op} {ms:.2f}" for op, ms in timed[name][1].most_common(6))
-            print(f"{'':>7} {name} other ops (ms/step): {top}")
         for (name, goal_threads), goal in sorted(tp.GOALS.items()):
             if goal_threads == threads and name in names:
                 report_goal(f"{name} >= {goal:.2f}x TD3", wall["TD3"] / goal, floors[name], eager[name], wall[name])
@@ -239,6 +217,12 @@ def main() -> None:
                 report_goal(f"{name} >= {share:.0%} of bmm", flops[name] / (share * bmm) * 1e3, floors[name], eager[name],
                             wall[name])
         print(flush=True)
+
+
+def report_goal(goal: str, needed_ms: float, floor_ms: float, eager_ms: float, wall_ms: float) -> None:
+    """The step time a goal needs, against the floor, the eager estimate and the step now."""
+    print(f"{'':>7} goal {goal}: needs <= {needed_ms:.2f} ms/step; floor {floor_ms:.2f}, eager {eager_ms:.2f}, "
+          f"now {wall_ms:.2f}")
 
 
 if __name__ == "__main__":
