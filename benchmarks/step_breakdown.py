@@ -3,10 +3,11 @@ HIRO and HRL2E on AntMaze, side by side at each torch thread count.
 
 Run: ``python benchmarks/step_breakdown.py [--steps 400] [--threads 1 2] [--authors]``.
 
-Timing the ops inside a step perturbs them: ``torch.profiler`` adds about 20 us to every op (a
-(6, 100, 1) x (6, 1, 300) ``bmm`` goes from 24 to 51 us, and to 325 with ``record_shapes``), and
-a Python ``TorchDispatchMode`` timer evicts the ops' data between them. So every figure here is
-an uninstrumented timing, in ms per env step, over ``--steps`` steps per algorithm:
+Timing the ops inside a step distorts them: ``torch.profiler`` counts its own bookkeeping in each
+op's time (the script prints, for one small ``bmm`` of the step, its time and what the profiler
+reports for it), and a Python ``TorchDispatchMode``
+timer evicts the ops' data between them. So every figure here is an uninstrumented timing, in ms per env step,
+over ``--steps`` steps per algorithm:
 
 - ``wall``: ``learn()`` (an env step and a ``train()`` call per step) as ``throughput.py`` times
   it, in ``--rounds`` slices with the algorithms taking turns; ``rollout``: the same with
@@ -37,6 +38,7 @@ from collections import Counter
 
 import torch as th
 from torch.optim.optimizer import register_optimizer_step_post_hook
+from torch.profiler import ProfilerActivity, profile
 from torch.utils._python_dispatch import TorchDispatchMode
 
 import throughput as tp
@@ -120,6 +122,21 @@ def optimizers_alone(steps: Counter) -> float:
     return total
 
 
+def profiler_cost(repeats: int = 200) -> tuple[float, float, float]:
+    """us per call of the step's (6, 100, 1) x (6, 1, 300) ``bmm`` (the low-level critics' output
+    layer backward): timed plainly, and as ``torch.profiler`` reports it, without and with
+    ``record_shapes``."""
+    a, b = th.randn(6, 100, 1), th.randn(6, 1, 300)
+    timings = [best_time(lambda: th.bmm(a, b), repeats)]
+    for record_shapes in (False, True):
+        with profile(activities=[ProfilerActivity.CPU], record_shapes=record_shapes) as prof:
+            for _ in range(repeats):
+                th.bmm(a, b)
+        event = next(e for e in prof.key_averages() if e.key == "aten::bmm")
+        timings.append(event.cpu_time_total * 1e-6 / event.count)
+    return tuple(t * 1e6 for t in timings)
+
+
 def ms_per_step(model, steps: int, train: bool = True) -> float:
     """ms per env step of ``model.learn(steps)``; with ``train=False``, ``train()`` is skipped."""
     if not train:
@@ -187,6 +204,7 @@ def main() -> None:
     for threads in args.threads:
         th.set_num_threads(threads)
         bmm_before, _ = tp.matmul_flops_per_second()
+        plain, profiled, with_shapes = profiler_cost()
         env = env_step_ms(args.steps)
         wall, rollout, overhead = (dict.fromkeys(names, 0.0) for _ in range(3))
         for _ in range(args.rounds):  # the algorithms take turns, so a drifting machine slows them alike
@@ -208,7 +226,8 @@ def main() -> None:
                   f"{matmul:>6.2f} {optim:>5.2f} {env:>5.2f} | {cells[0]} | {cells[1]} | {wall[name] - eager[name]:>5.2f}",
                   flush=True)
         print(f"{'':>7} machine: bmm (3,100,300)x(3,300,300) {bmm / 1e9:.1f} GFLOP/s "
-              f"({bmm_before / 1e9:.1f} before, {bmm_after / 1e9:.1f} after)")
+              f"({bmm_before / 1e9:.1f} before, {bmm_after / 1e9:.1f} after); a (6,100,1)x(6,1,300) bmm takes "
+              f"{plain:.0f} us; torch.profiler reports {profiled:.0f} us, {with_shapes:.0f} with record_shapes")
         for (name, goal_threads), goal in sorted(tp.GOALS.items()):
             if goal_threads == threads and name in names:
                 report_goal(f"{name} >= {goal:.2f}x TD3", wall["TD3"] / goal, floors[name], eager[name], wall[name])
