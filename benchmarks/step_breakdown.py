@@ -86,25 +86,13 @@ def operand(spec):
     return th.randn(size).as_strided(shape, strides)
 
 
-def best_time(function, repeats: int = 20) -> float:
-    """Seconds per call of ``function``: the best of 3 loops of ``repeats`` calls, after one call."""
-    function()
-    best = float("inf")
-    for _ in range(3):
-        start = time.perf_counter()
-        for _ in range(repeats):
-            function()
-        best = min(best, (time.perf_counter() - start) / repeats)
-    return best
-
-
 def matmuls_alone(calls: Counter) -> float:
     """Seconds the recorded matmul calls take on their own, each distinct call on operands that
     stay in cache, times its count."""
     total = 0.0
     for (func, specs, kwargs), count in calls.items():
         args, kwargs = [operand(spec) for spec in specs], dict(kwargs)
-        total += best_time(lambda: func(*args, **kwargs)) * count
+        total += tp.best_time(lambda: func(*args, **kwargs), repeats=20) * count
     return total
 
 
@@ -118,7 +106,7 @@ def optimizers_alone(steps: Counter) -> float:
             for param in group["params"]:
                 if param.grad is None:
                     param.grad = th.randn_like(param)
-        total += best_time(clone.step) * count
+        total += tp.best_time(clone.step, repeats=20) * count
     return total
 
 
@@ -127,7 +115,7 @@ def profiler_cost(repeats: int = 200) -> tuple[float, float, float]:
     layer backward): timed plainly, and as ``torch.profiler`` reports it, without and with
     ``record_shapes``."""
     a, b = th.randn(6, 100, 1), th.randn(6, 1, 300)
-    timings = [best_time(lambda: th.bmm(a, b), repeats)]
+    timings = [tp.best_time(lambda: th.bmm(a, b), repeats)]
     for record_shapes in (False, True):
         with profile(activities=[ProfilerActivity.CPU], record_shapes=record_shapes) as prof:
             for _ in range(repeats):
@@ -183,14 +171,8 @@ def main() -> None:
     args = parser.parse_args()
     names = ["TD3", "HIRO", "HRL2E"] + ([f"HIRO{tp.AUTHORS}", f"HRL2E{tp.AUTHORS}"] if args.authors else [])
 
-    probe = tp.HRL2E(make_goal_conditioned_env(tp.ENV), learning_starts=1, policy_kwargs=dict(net_arch=tp.NET_ARCH), buffer_size=1000)
-    dims = tp.Dims(S=probe.state_dim, G=len(probe.goal_indices), A=probe.action_space.shape[0],
-                   O=probe.observation_space.shape[0], hidden=tp.NET_ARCH, B=tp.BATCH, gate_B=probe.gate_batch_size,
-                   K=3, c=probe.c, d=probe.policy_delay, n_candidates=probe.n_correction_candidates)
-    del probe
-    flops = {"TD3": sum(tp.flops_per_step_td3(dims.O, dims.A, tp.NET_ARCH, tp.BATCH, 2).values())}
-    for name in names[1:]:
-        flops[name] = sum(tp.flops_per_step_hrl2e(tp.variant_dims(name, dims), gates=not name.startswith("HIRO")).values())
+    dims = tp.task_dims()
+    flops = {name: sum(tp.flops_per_step(name, dims).values()) for name in names}
 
     models = {name: tp.build(name, args.learning_starts) for name in names}
     tiny = {name: tp.build(name, args.learning_starts, net_arch=TINY) for name in names}

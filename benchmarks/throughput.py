@@ -155,6 +155,20 @@ def flops_per_step_td3(obs_dim: int, act_dim: int, hidden: Sequence[int], B: int
     }
 
 
+def best_time(function, repeats: int, loops: int = 3, warmup: int = 1) -> float:
+    """Seconds per call of ``function``: the best of ``loops`` loops of ``repeats`` calls, after
+    ``warmup`` calls."""
+    for _ in range(warmup):
+        function()
+    best = float("inf")
+    for _ in range(loops):
+        start = time.perf_counter()
+        for _ in range(repeats):
+            function()
+        best = min(best, (time.perf_counter() - start) / repeats)
+    return best
+
+
 def matmul_flops_per_second(k: int = 3, batch: int = BATCH, width: int = 300, repeats: int = 300) -> tuple[float, float]:
     """Measured FLOP/s of ``th.bmm`` (k, batch, width) x (k, width, width) (the ensemble's hidden
     layer) and of the single ``(batch, width) x (width, width)`` matmul (a TD3 hidden layer), at the
@@ -164,16 +178,23 @@ def matmul_flops_per_second(k: int = 3, batch: int = BATCH, width: int = 300, re
         a, b = th.randn(*shape_a), th.randn(*shape_b)
         op = th.bmm if a.dim() == 3 else th.mm
         flops = 2 * np.prod(shape_a) * width
-        for _ in range(20):
-            op(a, b)
-        best = float("inf")
-        for _ in range(5):
-            start = time.perf_counter()
-            for _ in range(repeats):
-                op(a, b)
-            best = min(best, time.perf_counter() - start)
-        results.append(flops * repeats / best)
+        results.append(flops / best_time(lambda: op(a, b), repeats, loops=5, warmup=20))
     return results[0], results[1]
+
+
+def task_dims() -> Dims:
+    """The benchmark task's sizes and HRL2E's default settings (K = 3), read off a probe model."""
+    probe = HRL2E(make_goal_conditioned_env(ENV), learning_starts=1, policy_kwargs=dict(net_arch=NET_ARCH), buffer_size=1000)
+    return Dims(S=probe.state_dim, G=len(probe.goal_indices), A=probe.action_space.shape[0],
+                O=probe.observation_space.shape[0], hidden=NET_ARCH, B=BATCH, gate_B=probe.gate_batch_size,
+                K=3, c=probe.c, d=probe.policy_delay, n_candidates=probe.n_correction_candidates)
+
+
+def flops_per_step(name: str, dims: Dims) -> dict[str, float]:
+    """Matmul FLOPs of one training step of variant ``name``, by part."""
+    if name.startswith("TD3"):
+        return flops_per_step_td3(dims.O, dims.A, NET_ARCH, BATCH, 2)
+    return flops_per_step_hrl2e(variant_dims(name, dims), gates=not name.startswith("HIRO"), shared_target=name == SHARED)
 
 
 # ----- throughput -----
@@ -251,15 +272,8 @@ def main() -> None:
     args = parser.parse_args()
     names = ["TD3", TD3_FTZ, "HIRO", "HRL2E"] + ([SHARED] if args.shared else []) + ([f"HIRO{AUTHORS}", f"HRL2E{AUTHORS}"] if args.authors else [])
 
-    probe = HRL2E(make_goal_conditioned_env(ENV), learning_starts=1, policy_kwargs=dict(net_arch=NET_ARCH), buffer_size=1000)
-    dims = Dims(S=probe.state_dim, G=len(probe.goal_indices), A=probe.action_space.shape[0],
-                O=probe.observation_space.shape[0], hidden=NET_ARCH, B=BATCH, gate_B=probe.gate_batch_size,
-                K=3, c=probe.c, d=probe.policy_delay, n_candidates=probe.n_correction_candidates)
-    del probe
-    flops = {name: flops_per_step_td3(dims.O, dims.A, NET_ARCH, BATCH, 2) for name in ("TD3", TD3_FTZ)}
-    for name in names[2:]:
-        flops[name] = flops_per_step_hrl2e(variant_dims(name, dims), gates=not name.startswith("HIRO"),
-                                           shared_target=name == SHARED)
+    dims = task_dims()
+    flops = {name: flops_per_step(name, dims) for name in names}
     totals = {name: sum(parts.values()) for name, parts in flops.items()}
     print(f"torch {th.__version__}, {th.get_num_threads()} default threads; task {ENV} "
           f"(S={dims.S}, G={dims.G}, A={dims.A}, O={dims.O}), nets {NET_ARCH}, batch {BATCH}")

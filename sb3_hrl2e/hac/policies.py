@@ -16,10 +16,10 @@ from typing import Any, NamedTuple, Optional, Sequence, Union
 
 import numpy as np
 import torch as th
-from torch import nn
 from gymnasium import spaces
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import Schedule
+from torch import nn
 
 from sb3_hrl2e.common.vectorized import VectorizedMLP, frozen_copy
 
