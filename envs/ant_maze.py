@@ -21,6 +21,8 @@ from gymnasium import spaces, utils
 from gymnasium.envs.mujoco import MujocoEnv
 
 from envs.layouts import (
+    ANT_CORRIDOR_MAP,
+    ANT_CORRIDOR_TARGET,
     ANT_MAZE_HRL2E_MAP,
     ANT_MAZE_HRL2E_TARGET,
     ANT_MAZE_MAP,
@@ -162,6 +164,17 @@ class AntMazeHRL2EEnv(AntMazeEnv):
 
     MAZE_MAP = ANT_MAZE_HRL2E_MAP
     TARGET = ANT_MAZE_HRL2E_TARGET
+
+
+class AntCorridorEnv(AntMazeEnv):
+    """A diagnostic task, not one of the paper's: the HRL2E authors' maze with the target at
+    (16, 0), straight ahead of the start along the open corridor of row 1 (success within 5;
+    500-step episodes). No wall is in the way and the distance reward is not deceptive, so it asks
+    only whether the two-level ant learns to walk to a target, in about a third of AntMaze's time.
+    """
+
+    MAZE_MAP = ANT_CORRIDOR_MAP
+    TARGET = ANT_CORRIDOR_TARGET
 
 
 class AntPushEnv(AntMazeEnv):

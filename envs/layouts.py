@@ -43,6 +43,11 @@ ANT_MAZE_HRL2E_MAP = [
 ]
 ANT_MAZE_HRL2E_TARGET = ANT_MAZE_TARGET
 
+# A diagnostic task, not a paper task: the authors' maze with the target straight ahead of the start,
+# at the far end of row 1's open corridor (cell (1, 3)); no wall between them.
+ANT_CORRIDOR_MAP = ANT_MAZE_HRL2E_MAP
+ANT_CORRIDOR_TARGET = (16.0, 0.0)
+
 ANT_PUSH_MAP = [
     [1, 1, 1, 1, 1],
     [1, 0, START, 1, 1],

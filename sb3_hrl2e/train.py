@@ -17,7 +17,9 @@ overrides, --tensorboard-log, --save-freq, -optimize, ...). What this launcher a
 - --eval-protocol (hrl2e, the default, or hiro; see sb3_hrl2e.common.evaluation) sets the
   periodic evaluation's env up on our tasks (horizon; whether success ends the episode), under any
   --eval-env-kwargs given; on the paper's tasks (hrl2e/AntMazeHRL2E-v0, hrl2e/AntPush-v0)
-  evaluation defaults to the HRL2E paper's 20 episodes every 1e4 steps;
+  evaluation defaults to the HRL2E paper's 20 episodes every 1e4 steps (hrl2e/AntCorridor-v0: 10),
+  and HRL2E and HIRO are also scored under authors-replan (evaluations_authors-replan.npz);
+- no evaluation runs before learning_starts; each records the closest distance to the target;
 - with --save-replay-buffer, every --save-freq checkpoint also writes the replay buffers to
   replay_buffer.pkl in the run folder, so -i <run>/rl_model_<n>_steps.zip continues a run that
   was killed with its buffers (the zoo alone saves them only at the end);
@@ -35,7 +37,13 @@ DEFAULT_ENV = "hrl2e/AntMaze-v0"
 # HRL2E paper Sec. V-A: "we evaluate methods every 1e4 steps, and in each evaluation ... twenty times"
 PAPER_TASKS = ("hrl2e/AntMazeHRL2E-v0", "hrl2e/AntPush-v0")
 PAPER_EVALUATION = {"--eval-freq": "10000", "--eval-episodes": "20"}
+# hrl2e/AntCorridor-v0, the diagnostic task: 10 episodes every 1e4 steps
+TASK_EVALUATION = {**{task: PAPER_EVALUATION for task in PAPER_TASKS},
+                   "hrl2e/AntCorridor-v0": {"--eval-freq": "10000", "--eval-episodes": "10"}}
 ZOO_PROTOCOLS = ("hrl2e", "hiro")
+# On the paper's tasks HRL2E and HIRO are also scored by the authors' evaluate(), which produced Fig. 3.
+AUTHORS_PROTOCOL = "authors-replan"
+REPLANNING_ALGOS = ("hrl2e", "hiro")
 
 
 def _pre_parser() -> argparse.ArgumentParser:
@@ -52,8 +60,8 @@ def _pre_parser() -> argparse.ArgumentParser:
 
 def evaluation_argv(env_id: str, protocol: str, eval_env_kwargs: Sequence[str], rest: Sequence[str]) -> list[str]:
     """The zoo's evaluation options for ``protocol`` on ``env_id``: the protocol's env kwargs before
-    the user's ``--eval-env-kwargs`` (the last value of a key wins), and the paper's frequency and
-    episode count on :data:`PAPER_TASKS` unless given."""
+    the user's ``--eval-env-kwargs`` (the last value of a key wins), and the task's frequency and
+    episode count (:data:`TASK_EVALUATION`: the paper's on :data:`PAPER_TASKS`) unless given."""
     from sb3_hrl2e.common.evaluation import protocol_env_kwargs
 
     if protocol not in ZOO_PROTOCOLS:
@@ -63,11 +71,19 @@ def evaluation_argv(env_id: str, protocol: str, eval_env_kwargs: Sequence[str], 
         )
     items = [f"{key}:{value}" for key, value in protocol_env_kwargs(env_id, protocol).items()] + list(eval_env_kwargs)
     out = ["--eval-env-kwargs", *items] if items else []
-    if env_id in PAPER_TASKS:
-        for flag, value in PAPER_EVALUATION.items():
+    if env_id in TASK_EVALUATION:
+        for flag, value in TASK_EVALUATION[env_id].items():
             if not any(arg == flag or arg.startswith(flag + "=") for arg in rest):
                 out += [flag, value]
     return out
+
+
+def eval_protocols(algo: str, env_id: str, primary: str) -> tuple[str, ...]:
+    """The protocols of the periodic evaluation, ``primary`` first: on the paper's tasks HRL2E and
+    HIRO are also scored under ``authors-replan`` (the authors' ``evaluate()``)."""
+    if env_id in PAPER_TASKS and algo in REPLANNING_ALGOS and primary != AUTHORS_PROTOCOL:
+        return (primary, AUTHORS_PROTOCOL)
+    return (primary,)
 
 
 def zoo_argv(argv: Sequence[str]) -> list[str]:
@@ -122,12 +138,17 @@ def main(argv: Optional[Sequence[str]] = None, experiment_manager: Optional[Call
     from sb3_hrl2e import zoo
 
     zoo.register_algorithms()
+    import functools
+
     import rl_zoo3.train
 
+    import envs
     from sb3_hrl2e.common.resume import ContinuingExperimentManager
 
+    known, _ = _pre_parser().parse_known_args(argv)
+    protocols = eval_protocols(known.algo, envs.resolve_env_id(known.env), known.eval_protocol)
     zoo_manager = rl_zoo3.train.ExperimentManager
-    rl_zoo3.train.ExperimentManager = experiment_manager or ContinuingExperimentManager
+    rl_zoo3.train.ExperimentManager = experiment_manager or functools.partial(ContinuingExperimentManager, eval_protocols=protocols)
     try:
         with zoo.zoo_argv("sb3-hrl2e train", new_argv):
             rl_zoo3.train.train()

@@ -48,10 +48,21 @@ hrl2e/AntMazeHRL2E-v0: &authors
   low_level_done_threshold: 1.5       # done_judge_low(goal): ||g_t|| <= 1.5
   high_level_done_on_success: true    # done_h = success_judge(next_state)
   env_kwargs: {terminate_on_success: false}  # episodes of episode_len steps, never cut by success
+  # the authors' maths where it departs from the paper's text (docs/algorithm.md), bug included:
+  correction_variant: authors         # correction_before_train: sample 0's states, target actor of member 0
+  critic_input_units: env             # CriticLow / CriticHigh see raw actions (+-30) and goals (+-10)
+  target_noise_draw: per_batch        # one smoothing-noise vector per mini-batch
+  gate_score_label: dcos              # gate_score_cal: displacement projected on the goal (commit ce1e716)
 
 # HIRO's AntPush (target (0, 19), 1000-step episodes) with the authors' protocol (train_param_hiro.csv row 1)
 hrl2e/AntPush-v0:
   <<: *authors
+
+# A diagnostic task (not a paper task): the target straight ahead along the open corridor; the
+# authors' preset, 1e5 random steps + 1.5e5 learning steps, evaluated 10 x 500 steps every 1e4 steps
+hrl2e/AntCorridor-v0:
+  <<: *authors
+  n_timesteps: 250000
 
 # gymnasium-robotics mazes: Dict observations go through the goal-conditioned wrapper; their info
 # has "success" (the wrapper adds "is_success" outside the zoo's Monitor, which the EvalCallback reads)

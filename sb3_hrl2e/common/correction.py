@@ -14,6 +14,10 @@ carried along the segment with the goal transition (Eq. 5), which telescopes to
 ``batch x candidates x c`` inputs, ``CHUNK_ROWS`` rows at a time: a (2000, 300) activation (2.4 MB)
 stays near the core's cache, where one (10000, 300) pass does not; on the 2-core benchmark machine
 (docs/benchmarks.md) that made the default correction (10,000 rows) 1.3x faster than one forward.
+
+:func:`authors_off_policy_correction` is the variant the HRL2E authors' code runs (github
+qin-you/HRL2E at 8bc8424, ``hiro.py`` ``correction_before_train`` ~line 322-328 and
+``off_policy_correction`` ~line 298-320), bug included, for reproducing their runs.
 """
 
 from __future__ import annotations
@@ -23,6 +27,7 @@ from typing import Callable, NamedTuple
 import torch as th
 
 CHUNK_ROWS = 2000
+CORRECTION_VARIANTS = ("hiro", "authors")
 
 
 class CorrectionResult(NamedTuple):
@@ -84,14 +89,66 @@ def off_policy_correction(
     lengths = mask.sum(dim=1)  # (B,)
     final_positions = positions[th.arange(batch, device=states.device), lengths]
     candidates = sample_candidate_goals(goals, final_positions - positions[:, 0], bound, n_candidates)
-    # Eq. 5 applied along the segment: g_i = g + f(s_t) - f(s_i), for i = t .. t+c-1.
-    offsets = positions[:, :1] - positions[:, :c]  # (B, c, G)
-    goal_seq = candidates.unsqueeze(2) + offsets.unsqueeze(1)  # (B, n_cand, c, G)
-    state_seq = states[:, None, :c].expand(-1, n_candidates, -1, -1)  # (B, n_cand, c, S)
-    inputs = th.cat([state_seq, goal_seq], dim=-1).reshape(batch * n_candidates * c, -1)
-    predicted = th.cat([actor(rows) for rows in inputs.split(CHUNK_ROWS)]).view(batch, n_candidates, c, -1)  # (B, n_cand, c, A)
-    # Eq. 11: 1/2 sum_i ||a_i - pi_u(s_i, g_i)||^2 over the valid steps of the segment.
-    errors = 0.5 * ((actions.unsqueeze(1) - predicted) ** 2).sum(dim=-1)  # (B, n_cand, c)
-    errors = (errors * mask.unsqueeze(1)).sum(dim=-1)  # (B, n_cand)
+    errors = _action_errors(actor, states[:, :c], positions[:, :c], candidates, actions, mask)
     best = errors.argmin(dim=1)
     return CorrectionResult(candidates[th.arange(batch, device=states.device), best], best != 0)
+
+
+def _action_errors(
+    actor: Callable[[th.Tensor], th.Tensor],
+    states: th.Tensor,
+    positions: th.Tensor,
+    candidates: th.Tensor,
+    actions: th.Tensor,
+    mask: th.Tensor,
+) -> th.Tensor:
+    """Eq. 11's ``1/2 sum_i ||a_i - pi_u(s_i, g_i)||^2`` over the valid steps, for every candidate:
+    states (B or 1, c, S) and positions (B or 1, c, G) scored, candidates (B, n, G), actions (B, c, A),
+    mask (B, c) -> (B, n)."""
+    batch, n_candidates, _ = candidates.shape
+    c = actions.shape[1]
+    # Eq. 5 applied along the segment: g_i = g + f(s_t) - f(s_i), for i = t .. t+c-1.
+    offsets = positions[:, :1] - positions  # (B or 1, c, G)
+    goal_seq = candidates.unsqueeze(2) + offsets.unsqueeze(1)  # (B, n_cand, c, G)
+    state_seq = states[:, None].expand(batch, n_candidates, -1, -1)  # (B, n_cand, c, S)
+    inputs = th.cat([state_seq, goal_seq], dim=-1).reshape(batch * n_candidates * c, -1)
+    predicted = th.cat([actor(rows) for rows in inputs.split(CHUNK_ROWS)]).view(batch, n_candidates, c, -1)  # (B, n_cand, c, A)
+    errors = 0.5 * ((actions.unsqueeze(1) - predicted) ** 2).sum(dim=-1)  # (B, n_cand, c)
+    return (errors * mask.unsqueeze(1)).sum(dim=-1)  # (B, n_cand)
+
+
+def authors_off_policy_correction(
+    actor: Callable[[th.Tensor], th.Tensor],
+    states: th.Tensor,
+    actions: th.Tensor,
+    mask: th.Tensor,
+    goals: th.Tensor,
+    goal_indices: list[int],
+    bound: th.Tensor,
+    n_candidates: int = 10,
+) -> CorrectionResult:
+    """The correction of the HRL2E authors' code, which Fig. 3 was produced with (for HRL2E and
+    HIRO alike). ``correction_before_train`` passes ``state_arr[0]`` for every sample, so for sample i:
+
+    - the candidates are the original goal ``g_i``, the unclipped mean ``f(s^i_{t+c}) - f(s^0_t)``
+      and ``n_candidates - 2`` samples of ``N(mean, (0.5 * bound)^2)`` clipped to the goal range;
+    - each candidate is carried along **sample 0's** positions, ``g_k = g + f(s^0_t) - f(s^0_k)``,
+      and scored on sample 0's states against **sample i's** actions (their ``action_arr[i]``),
+      over the steps valid in both segments;
+    - the argmax takes the first best in their order (samples, mean, original goal).
+
+    The caller passes member 0's *target* actor (``en_agents[0]['actor_target_l']``, ``hiro.py``
+    ~line 584). Same arguments and result as :func:`off_policy_correction`.
+    """
+    if n_candidates < 2:
+        raise ValueError(f"n_candidates must be >= 2 (original goal + achieved displacement), got {n_candidates}")
+    batch, c, _ = actions.shape
+    positions = states[..., goal_indices]  # (B, c + 1, G)
+    final_positions = positions[th.arange(batch, device=states.device), mask.sum(dim=1)]
+    mean = (final_positions - positions[0, 0]).unsqueeze(1)  # (B, 1, G): end_i - start_0, never clipped
+    samples = mean + 0.5 * bound * th.randn(batch, n_candidates - 2, goals.shape[1], device=goals.device)
+    samples = th.maximum(th.minimum(samples, bound), -bound)
+    candidates = th.cat([samples, mean, goals.unsqueeze(1)], dim=1)  # their order: samples, mean, goal
+    errors = _action_errors(actor, states[:1, :c], positions[:1, :c], candidates, actions, mask & mask[:1])
+    best = errors.argmin(dim=1)  # first minimum, as their argmax of -mse
+    return CorrectionResult(candidates[th.arange(batch, device=states.device), best], best != n_candidates - 1)

@@ -41,7 +41,9 @@ DEFAULT_PROTOCOL = "hrl2e"
 
 class EvaluationResult(NamedTuple):
     """``success_rate`` in [0, 1] under the protocol, ``mean_return``, the per-episode
-    ``successes``, ``returns`` and ``lengths``, and the ``protocol`` name."""
+    ``successes``, ``returns`` and ``lengths``, the ``protocol`` name, and per episode the
+    ``closest_distances``: the smallest ``info["distance"]`` to the target over the episode, reset
+    included (NaN for an env whose info has no ``distance``)."""
 
     success_rate: float
     mean_return: float
@@ -49,6 +51,12 @@ class EvaluationResult(NamedTuple):
     returns: list[float]
     lengths: list[int]
     protocol: str
+    closest_distances: list[float]
+
+    @property
+    def mean_closest_distance(self) -> float:
+        """Mean over the episodes of the closest distance to the target (NaN without distances)."""
+        return float(np.mean(self.closest_distances)) if self.closest_distances else float("nan")
 
 
 def get_protocol(name: str) -> EvaluationProtocol:
@@ -113,10 +121,11 @@ def evaluate_success(
     :param env: a (non-vectorized) gymnasium env with the model's observation space
     """
     spec = get_protocol(protocol)
-    successes, returns, lengths = [], [], []
+    successes, returns, lengths, closest = [], [], [], []
     for episode in range(n_episodes):
-        obs, _ = env.reset(seed=seed + episode)
+        obs, info = env.reset(seed=seed + episode)
         state, start, total, length, success = None, np.ones(1, dtype=bool), 0.0, 0, False
+        nearest = float(info.get("distance", np.nan))
         while True:
             if spec.replan:
                 action = _replan_predict(model, obs[None])
@@ -127,9 +136,13 @@ def evaluate_success(
             total += float(reward)
             length += 1
             success = bool(info.get("is_success", False))
+            nearest = float(np.fmin(nearest, info.get("distance", np.nan)))
             if terminated or truncated or (success and spec.success_at == "any"):
                 break
         successes.append(success)
         returns.append(total)
         lengths.append(length)
-    return EvaluationResult(float(np.mean(successes)), float(np.mean(returns)), successes, returns, lengths, protocol)
+        closest.append(nearest)
+    return EvaluationResult(
+        float(np.mean(successes)), float(np.mean(returns)), successes, returns, lengths, protocol, closest
+    )

@@ -44,3 +44,17 @@ def gate_score(position, goal, final_position):
     """
     # Eq. 14: score = -|| g_t - (f(s_{t+c}) - f(s_t)) ||_2 (negated distance)
     return -_norm(position + goal - final_position)
+
+
+def projected_displacement(position, goal, final_position):
+    """The HRL2E authors' gate label (``gate_score_cal`` in ``hiro.py`` ~line 269-274 at 8bc8424,
+    commit ce1e716 "change gate score to dcos instead of -d"): ``d cos`` = the achieved displacement
+    ``a = f(s_{t+c}) - f(s_t)`` projected on the goal direction, ``a . g / ||g||``; higher is better.
+
+    Theirs computes ``||a|| * (a . g) / (||a|| ||g||)``, NaN when ``a`` or ``g`` is zero; this is the
+    same value where theirs is defined, and 0 where it is not. Shape ``(...)``.
+    """
+    displacement = final_position - position
+    goal_norm = _norm(goal)
+    safe_norm = goal_norm + (goal_norm == 0)  # 1 where the goal is zero, so that the label is 0 there
+    return (displacement * goal).sum(-1) / safe_norm

@@ -1,5 +1,6 @@
-"""What a long rl-baselines3-zoo run needs to continue after it was killed: checkpoints that keep
-the replay buffers, and ``-i`` that continues the step count instead of restarting it."""
+"""What a long rl-baselines3-zoo run needs: checkpoints that keep the replay buffers, ``-i`` that
+continues the step count instead of restarting it after a kill, and evaluations under every
+protocol that matters for the task (:class:`~sb3_hrl2e.common.callbacks.ProtocolEvalCallback`)."""
 
 from __future__ import annotations
 
@@ -10,7 +11,10 @@ from typing import Iterator
 
 from rl_zoo3.exp_manager import ExperimentManager
 from stable_baselines3.common.base_class import BaseAlgorithm
-from stable_baselines3.common.callbacks import CheckpointCallback
+from stable_baselines3.common.callbacks import CheckpointCallback, EvalCallback
+from stable_baselines3.common.vec_env import DummyVecEnv
+
+from sb3_hrl2e.common.callbacks import ProtocolEvalCallback
 
 
 class ResumableCheckpointCallback(CheckpointCallback):
@@ -34,18 +38,48 @@ class ContinuingExperimentManager(ExperimentManager):
       the warm-up, the Gates' warm-up and the logged evaluation steps go on from where the run
       stopped, and ``-n`` counts the steps added. The zoo itself restarts the count at 0, which
       would replay the random warm-up of a resumed run;
-    - with ``--save-replay-buffer``, checkpoints are :class:`ResumableCheckpointCallback`.
+    - with ``--save-replay-buffer``, checkpoints are :class:`ResumableCheckpointCallback`;
+    - the zoo's ``EvalCallback`` becomes a :class:`ProtocolEvalCallback`: no evaluation before
+      ``learning_starts``, the closest distance to the target recorded, and besides the primary
+      protocol (on the zoo's evaluation env, with ``--eval-env-kwargs``) each protocol of
+      ``eval_protocols[1:]`` on its own env and in its own ``evaluations_<protocol>.npz``.
+
+    :param eval_protocols: protocol names, the primary first (the one ``--eval-protocol`` set up
+        the zoo's evaluation env for); the zoo's ``ExperimentManager`` arguments follow
     """
+
+    def __init__(self, *args, eval_protocols: tuple[str, ...] = ("hrl2e",), **kwargs):
+        super().__init__(*args, **kwargs)
+        self.eval_protocols = tuple(eval_protocols)
 
     def create_callbacks(self) -> None:
         super().create_callbacks()
-        if self.save_replay_buffer:
-            self.callbacks = [
-                ResumableCheckpointCallback(c.save_freq, c.save_path, c.name_prefix, verbose=c.verbose)
-                if type(c) is CheckpointCallback
-                else c
-                for c in self.callbacks
-            ]
+        self.callbacks = [self._replacement(c) for c in self.callbacks]
+
+    def _replacement(self, callback):
+        """Our callback for one of the zoo's (the same object where we have none)."""
+        if self.save_replay_buffer and type(callback) is CheckpointCallback:
+            return ResumableCheckpointCallback(callback.save_freq, callback.save_path, callback.name_prefix, verbose=callback.verbose)
+        if type(callback) is EvalCallback:
+            return ProtocolEvalCallback(
+                self._evaluation_envs(callback.eval_env),
+                n_eval_episodes=callback.n_eval_episodes,
+                eval_freq=callback.eval_freq,
+                log_path=self.save_path,
+                best_model_save_path=self.save_path,
+                verbose=self.verbose,
+            )
+        return callback
+
+    def _evaluation_envs(self, zoo_eval_env) -> dict:
+        """Protocol name -> env: the zoo's single evaluation env for the primary protocol, one of
+        ``make_evaluation_env`` for each other protocol."""
+        from sb3_hrl2e.common.evaluation import make_evaluation_env
+
+        if not isinstance(zoo_eval_env, DummyVecEnv) or zoo_eval_env.num_envs != 1:
+            raise ValueError(f"the periodic evaluation needs --n-eval-envs 1 (a DummyVecEnv of one env), got {zoo_eval_env!r}")
+        primary, *others = self.eval_protocols
+        return {primary: zoo_eval_env.envs[0], **{name: make_evaluation_env(self.env_name.gym_id, name) for name in others}}
 
     def learn(self, model: BaseAlgorithm) -> None:
         if not self.continue_training:

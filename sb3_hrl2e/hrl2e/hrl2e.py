@@ -25,10 +25,17 @@ from sb3_hrl2e.common.base import (
     check_positive_integers,
 )
 from sb3_hrl2e.common.buffers import GateDatabase, HighLevelReplayBuffer
-from sb3_hrl2e.common.correction import off_policy_correction
-from sb3_hrl2e.common.goals import gate_score, goal_transition, intrinsic_reward
+from sb3_hrl2e.common.correction import CORRECTION_VARIANTS, authors_off_policy_correction, off_policy_correction
+from sb3_hrl2e.common.goals import gate_score, goal_transition, intrinsic_reward, projected_displacement
 from sb3_hrl2e.common.numerics import NonFiniteError
-from sb3_hrl2e.hrl2e.policies import ENSEMBLE_TARGETS, GATE_INPUTS, HierarchyState, HRL2EPolicy
+from sb3_hrl2e.hrl2e.policies import (
+    CRITIC_INPUT_UNITS,
+    ENSEMBLE_TARGETS,
+    GATE_INPUTS,
+    TARGET_NOISE_DRAWS,
+    HierarchyState,
+    HRL2EPolicy,
+)
 
 SelfHRL2E = TypeVar("SelfHRL2E", bound="HRL2E")
 
@@ -65,6 +72,7 @@ def upgrade_v0_1_parameters(params: dict[str, Any]) -> dict[str, Any]:
     return upgraded
 
 WARMUP_GOAL_DISTRIBUTIONS = ("uniform", "normal")
+GATE_SCORE_LABELS = {"distance": gate_score, "dcos": projected_displacement}
 
 
 class HRL2E(HierarchicalAlgorithm):
@@ -110,6 +118,22 @@ class HRL2E(HierarchicalAlgorithm):
       Algorithm 1 line 26: every update, lr 1e-3; authors: every 3c steps, lr 1e-4).
     - Exploration noise is Gaussian and the noisy goal/action is clamped to its range (HIRO/HRL2E
       code); Algorithm 1's ``clip(N(0, sigma), -d, d)`` on the goal noise is not applied.
+
+    Four options reproduce the authors' code (github qin-you/HRL2E at 8bc8424) where it departs
+    from the paper's text or from HIRO; the defaults keep the paper and the correct correction, the
+    zoo's presets of the paper's tasks use the authors' values:
+
+    - ``correction_variant``: ``"hiro"`` (Eq. 11 per sample, member u's online actor) or
+      ``"authors"`` (``correction_before_train`` scores every sample on sample 0's states, centres
+      the candidates on ``f(s^i_{t+c}) - f(s^0_t)`` unclipped, with member u's *target* actor;
+      see :func:`~sb3_hrl2e.common.correction.authors_off_policy_correction`).
+    - ``critic_input_units``: ``"normalized"`` (actions and goals in [-1, 1]) or ``"env"`` (the
+      critics' action and goal inputs multiplied by their bounds, as ``network.py`` ``CriticLow`` /
+      ``CriticHigh``; the networks are otherwise the same).
+    - ``gate_score_label``: ``"distance"`` (Eq. 14) or ``"dcos"`` (``gate_score_cal``: the achieved
+      displacement projected on the goal direction).
+    - ``target_noise_draw``: ``"per_sample"`` (TD3) or ``"per_batch"`` (one smoothing-noise vector
+      per mini-batch of each network, ``ensemble.py`` ~line 101, ``hiro.py`` ~line 382).
 
     Speed: the K members are stacked (one batched matmul per layer, ``sb3_hrl2e.common.vectorized``),
     and ``train()`` runs with subnormal floats flushed to zero on its thread and zeroed in the
@@ -158,6 +182,10 @@ class HRL2E(HierarchicalAlgorithm):
         goal range or ``"normal"`` (authors: ``N(0, 1) * bound``, clipped)
     :param ensemble_target: reading of Eq. 12, ``"member_action"`` or ``"own_action"`` (see above)
     :param shared_minibatch: one mini-batch for all members instead of one each
+    :param correction_variant: ``"hiro"`` (Eq. 11) or ``"authors"`` (their code, see above)
+    :param critic_input_units: ``"normalized"`` or ``"env"`` (the authors' critics' input units)
+    :param gate_score_label: ``"distance"`` (Eq. 14) or ``"dcos"`` (the authors' gate label)
+    :param target_noise_draw: ``"per_sample"`` (TD3) or ``"per_batch"`` (authors' code) target smoothing noise
     :param low_level_done_threshold: low-level ``done`` when the goal before the step has
         ``||g_t|| <=`` this (authors: 1.5; None: never)
     :param high_level_done_on_success: a segment ending in a success state is terminal for the high
@@ -210,6 +238,10 @@ class HRL2E(HierarchicalAlgorithm):
         warmup_goal_distribution: str = "uniform",
         ensemble_target: str = "member_action",
         shared_minibatch: bool = False,
+        correction_variant: str = "hiro",
+        critic_input_units: str = "normalized",
+        gate_score_label: str = "distance",
+        target_noise_draw: str = "per_sample",
         low_level_done_threshold: Optional[float] = None,
         high_level_done_on_success: bool = False,
         policy_kwargs: Optional[dict[str, Any]] = None,
@@ -236,6 +268,10 @@ class HRL2E(HierarchicalAlgorithm):
             warmup_goal_distribution=warmup_goal_distribution,
             low_level_done_threshold=low_level_done_threshold,
         )
+        check_one_of("correction_variant", correction_variant, CORRECTION_VARIANTS)
+        check_one_of("critic_input_units", critic_input_units, CRITIC_INPUT_UNITS)
+        check_one_of("gate_score_label", gate_score_label, tuple(GATE_SCORE_LABELS))
+        check_one_of("target_noise_draw", target_noise_draw, TARGET_NOISE_DRAWS)
         super().__init__(
             policy,
             env,
@@ -274,6 +310,10 @@ class HRL2E(HierarchicalAlgorithm):
         self.warmup_goal_distribution = warmup_goal_distribution
         self.ensemble_target = ensemble_target
         self.shared_minibatch = shared_minibatch
+        self.correction_variant = correction_variant
+        self.critic_input_units = critic_input_units
+        self.gate_score_label = gate_score_label
+        self.target_noise_draw = target_noise_draw
         self.low_level_done_threshold = low_level_done_threshold
         self.high_level_done_on_success = high_level_done_on_success
         if _init_setup_model:
@@ -333,6 +373,8 @@ class HRL2E(HierarchicalAlgorithm):
             c=self.c,
             n_low_level_policies=self.n_low_level_policies,
             gate_input=self.gate_input,
+            critic_input_units=self.critic_input_units,
+            target_noise_draw=self.target_noise_draw,
             actor_learning_rate=self.actor_lr_schedule(1),
             gate_learning_rate=self.gate_lr_schedule(1),
             **self.policy_kwargs,
@@ -464,7 +506,8 @@ class HRL2E(HierarchicalAlgorithm):
         if self.policy.gates is not None and not self._segment_in_warmup:
             start = self._segment_states[0]
             final = self._segment_states[self._segment_length]
-            score = gate_score(start[self.goal_indices], self._segment_goal, final[self.goal_indices])  # Eq. 14
+            label = GATE_SCORE_LABELS[self.gate_score_label]  # Eq. 14 (or the authors' d cos)
+            score = label(start[self.goal_indices], self._segment_goal, final[self.goal_indices])
             features = self.policy.gates.features(th.as_tensor(start), th.as_tensor(self._segment_goal))
             self.gate_replay_buffer.add(self._segment_member, features.numpy(), float(score))
 
@@ -543,10 +586,11 @@ class HRL2E(HierarchicalAlgorithm):
         policy, high = self.policy, self.policy.high_level
         self._n_high_level_updates += 1
         data = self.high_level_replay_buffer.sample(batch_size)
-        u = self.correction_policy_index
+        u, authors = self.correction_policy_index, self.correction_variant == "authors"
+        correction = authors_off_policy_correction if authors else off_policy_correction  # Eq. 10/11
         with th.no_grad():
-            corrected = off_policy_correction(
-                lambda x: policy.low_level.act(x, members=slice(u, u + 1))[0],
+            corrected = correction(
+                lambda x: policy.low_level.act(x, members=slice(u, u + 1), target=authors)[0],
                 data.states,
                 data.actions,
                 data.mask,

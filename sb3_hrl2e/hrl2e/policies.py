@@ -32,12 +32,29 @@ from sb3_hrl2e.common.vectorized import VectorizedMLP, frozen_copy, without_para
 
 GATE_INPUTS = ("state", "position")
 ENSEMBLE_TARGETS = ("member_action", "own_action")
+CRITIC_INPUT_UNITS = ("normalized", "env")
+TARGET_NOISE_DRAWS = ("per_sample", "per_batch")
 
 
-def smoothed(actions: th.Tensor, noise_std: float, noise_clip: float) -> th.Tensor:
-    """TD3's target policy smoothing (Eq. 1): ``actions + clip(N(0, std), -clip, clip)``, kept in [-1, 1]."""
-    noise = (th.randn_like(actions) * noise_std).clamp(-noise_clip, noise_clip)
+def smoothed(actions: th.Tensor, noise_std: float, noise_clip: float, draw: str = "per_sample") -> th.Tensor:
+    """TD3's target policy smoothing (Eq. 1): ``actions + clip(N(0, std), -clip, clip)``, kept in [-1, 1].
+
+    ``draw="per_sample"`` (TD3): one noise vector per row. ``"per_batch"`` (the HRL2E authors'
+    ``ensemble.py`` ~line 101 and ``hiro.py`` ~line 382 at 8bc8424): one noise vector of shape (A,)
+    for the whole mini-batch of each network, i.e. per leading slice ``actions[..., :, :]``.
+    """
+    shape = actions.shape if draw == "per_sample" else (*actions.shape[:-2], 1, actions.shape[-1])
+    noise = (th.randn(shape, dtype=actions.dtype, device=actions.device) * noise_std).clamp(-noise_clip, noise_clip)
     return (actions + noise).clamp(-1, 1)
+
+
+def critic_scale(bound: Sequence[float], units: str) -> Optional[th.Tensor]:
+    """What a critic's action (or goal) input is multiplied by: None for normalised inputs in
+    [-1, 1], the bound for env units (the HRL2E authors' ``network.py`` ``CriticLow`` sees raw
+    actions in [-30, 30] and ``CriticHigh`` raw goals in [-10, 10])."""
+    if units not in CRITIC_INPUT_UNITS:
+        raise ValueError(f"critic_input_units must be one of {CRITIC_INPUT_UNITS}, got {units!r}")
+    return None if units == "normalized" else th.as_tensor(np.asarray(bound, dtype=np.float32))
 
 
 class HighLevelTD3(nn.Module):
@@ -46,14 +63,24 @@ class HighLevelTD3(nn.Module):
     :param obs_dim: O, the high-level observation size
     :param goal_dim: G, the goal size (the high level's action, normalised to [-1, 1])
     :param net_arch: hidden sizes
+    :param goal_scale: (G,) factor on the normalised goal in the critics' input (None: the critics
+        see normalised goals; the goal bound: env units, as the authors' ``CriticHigh``)
+    :param noise_draw: ``"per_sample"`` or ``"per_batch"`` target smoothing noise (see :func:`smoothed`)
     """
 
-    def __init__(self, obs_dim: int, goal_dim: int, net_arch: Sequence[int]):
+    def __init__(self, obs_dim: int, goal_dim: int, net_arch: Sequence[int], goal_scale: Optional[th.Tensor] = None,
+                 noise_draw: str = "per_sample"):
         super().__init__()
         self.actor = VectorizedMLP(obs_dim, goal_dim, 1, net_arch, squash_output=True)
         self.critic = VectorizedMLP(obs_dim + goal_dim, 1, 2, net_arch)
         self.actor_target = frozen_copy(self.actor)
         self.critic_target = frozen_copy(self.critic)
+        self.register_buffer("critic_goal_scale", goal_scale, persistent=False)
+        self.noise_draw = noise_draw
+
+    def critic_inputs(self, obs: th.Tensor, goal: th.Tensor) -> th.Tensor:
+        """The critics' input ``(s, g)``, the normalised goal in the critics' units."""
+        return th.cat([obs, goal if self.critic_goal_scale is None else goal * self.critic_goal_scale], dim=-1)
 
     def act(self, obs: th.Tensor, target: bool = False) -> th.Tensor:
         """Normalised goals pi^h(s): obs (B, O) -> (B, G)."""
@@ -61,12 +88,12 @@ class HighLevelTD3(nn.Module):
 
     def q(self, obs: th.Tensor, goal: th.Tensor, target: bool = False) -> th.Tensor:
         """Twin Q values: obs (B, O), normalised goal (B, G) -> (2, B)."""
-        return (self.critic_target if target else self.critic)(th.cat([obs, goal], dim=-1)).squeeze(-1)
+        return (self.critic_target if target else self.critic)(self.critic_inputs(obs, goal)).squeeze(-1)
 
     def target(self, next_obs: th.Tensor, rewards: th.Tensor, dones: th.Tensor, gamma: float,
                noise_std: float, noise_clip: float) -> th.Tensor:
         """Eq. 1: ``r + gamma (1 - done) min_i Q'_i(s', pi'(s') + clip(noise))``; (B,) from (B, O), (B,), (B,)."""
-        next_goals = smoothed(self.act(next_obs, target=True), noise_std, noise_clip)
+        next_goals = smoothed(self.act(next_obs, target=True), noise_std, noise_clip, self.noise_draw)
         return rewards + (1 - dones) * gamma * self.q(next_obs, next_goals, target=True).min(dim=0).values
 
     def critic_loss(self, obs: th.Tensor, goals: th.Tensor, target: th.Tensor) -> th.Tensor:
@@ -76,7 +103,7 @@ class HighLevelTD3(nn.Module):
     def actor_loss(self, obs: th.Tensor) -> th.Tensor:
         """Eq. 3: ``-mean Q_1(s, pi(s))``, backpropagated through a frozen critic."""
         with without_parameter_grads(self.critic) as critic:
-            return -critic(th.cat([obs, self.act(obs)], dim=-1), members=slice(0, 1)).mean()
+            return -critic(self.critic_inputs(obs, self.act(obs)), members=slice(0, 1)).mean()
 
 
 class LowLevelEnsemble(nn.Module):
@@ -87,15 +114,25 @@ class LowLevelEnsemble(nn.Module):
     :param action_dim: A
     :param n_members: K
     :param net_arch: hidden sizes
+    :param action_scale: (A,) factor on the normalised action in the critics' input (None: the
+        critics see normalised actions; the action bound: env units, as the authors' ``CriticLow``)
+    :param noise_draw: ``"per_sample"`` or ``"per_batch"`` target smoothing noise (see :func:`smoothed`)
     """
 
-    def __init__(self, obs_dim: int, action_dim: int, n_members: int, net_arch: Sequence[int]):
+    def __init__(self, obs_dim: int, action_dim: int, n_members: int, net_arch: Sequence[int],
+                 action_scale: Optional[th.Tensor] = None, noise_draw: str = "per_sample"):
         super().__init__()
         self.n_members = n_members
         self.actor = VectorizedMLP(obs_dim, action_dim, n_members, net_arch, squash_output=True)
         self.critic = VectorizedMLP(obs_dim + action_dim, 1, 2 * n_members, net_arch)
         self.actor_target = frozen_copy(self.actor)
         self.critic_target = frozen_copy(self.critic)
+        self.register_buffer("critic_action_scale", action_scale, persistent=False)
+        self.noise_draw = noise_draw
+
+    def critic_inputs(self, obs: th.Tensor, actions: th.Tensor) -> th.Tensor:
+        """The critics' input ``(s, g, a)``, the normalised action in the critics' units."""
+        return th.cat([obs, actions if self.critic_action_scale is None else actions * self.critic_action_scale], dim=-1)
 
     def act(self, obs: th.Tensor, members: Optional[slice] = None, target: bool = False) -> th.Tensor:
         """Every member's (or ``members``') normalised action: obs (B, S + G) or (K, B, S + G) -> (K', B, A)."""
@@ -129,30 +166,30 @@ class LowLevelEnsemble(nn.Module):
         """
         k = self.n_members
         if reading == "member_action":
-            next_actions = smoothed(self.act(next_obs, target=True), noise_std, noise_clip)  # (K, B, A): member j's action on its batch
+            next_actions = smoothed(self.act(next_obs, target=True), noise_std, noise_clip, self.noise_draw)  # (K, B, A): member j's action on its batch
             per_member_obs = next_obs.expand(k, -1, -1) if next_obs.dim() == 2 else next_obs
             batch = per_member_obs.shape[1]
-            inputs = th.cat([per_member_obs, next_actions], dim=-1).reshape(k * batch, -1)
+            inputs = self.critic_inputs(per_member_obs, next_actions).reshape(k * batch, -1)
             min_q = self.q(inputs, target=True).view(2, k, k, batch).min(dim=0).values  # (K critics, K batches, B)
             target_q = min_q.mean(dim=0)  # Eq. 12: mean over the K members -> (K batches, B)
         else:
             flat_obs = next_obs.reshape(-1, next_obs.shape[-1])  # (N, D) every member's batch
-            next_actions = smoothed(self.act(flat_obs, target=True), noise_std, noise_clip)  # (K, N, A): actor k on every batch
-            min_q = self.q(th.cat([flat_obs.expand(k, -1, -1), next_actions], dim=-1), target=True).min(dim=0).values  # (K, N)
+            next_actions = smoothed(self.act(flat_obs, target=True), noise_std, noise_clip, self.noise_draw)  # (K, N, A): actor k on every batch
+            min_q = self.q(self.critic_inputs(flat_obs.expand(k, -1, -1), next_actions), target=True).min(dim=0).values  # (K, N)
             target_q = min_q.mean(dim=0).view(next_obs.shape[:-1])  # Eq. 12: mean over the K members
         return rewards + (1 - dones) * gamma * target_q, min_q.std(dim=0, correction=0).mean()
 
     def critic_loss(self, obs: th.Tensor, actions: th.Tensor, target: th.Tensor) -> th.Tensor:
         """Eq. 2 per member and twin, summed over members (so each member gets its own loss's gradient):
         obs (K, B, S + G) or (B, S + G), actions like obs with A, target (K, B) or (B,)."""
-        return ((self.q(th.cat([obs, actions], dim=-1)) - target) ** 2).mean(dim=-1).sum()
+        return ((self.q(self.critic_inputs(obs, actions)) - target) ** 2).mean(dim=-1).sum()
 
     def actor_loss(self, obs: th.Tensor) -> th.Tensor:
         """Eq. 3 for every member, summed over members, through frozen critics: obs (K, B, D) or (B, D)."""
         k = self.n_members
         per_member_obs = obs.expand(k, -1, -1) if obs.dim() == 2 else obs
         with without_parameter_grads(self.critic) as critic:
-            q1 = critic(th.cat([per_member_obs, self.act(per_member_obs)], dim=-1), members=slice(0, k))  # (K, B, 1)
+            q1 = critic(self.critic_inputs(per_member_obs, self.act(per_member_obs)), members=slice(0, k))  # (K, B, 1)
         return -q1.mean(dim=(1, 2)).sum()
 
 
@@ -230,6 +267,11 @@ class HRL2EPolicy(BasePolicy):
     :param c: steps per high-level action
     :param n_low_level_policies: K
     :param gate_input: ``"state"`` (paper: G_k(s, g)) or ``"position"`` (authors' code: G_k(f(s), g))
+    :param critic_input_units: ``"normalized"``: both levels' critics see the action (goal) in
+        [-1, 1]; ``"env"``: multiplied by the action's half-range (goal bound), the units of the
+        authors' ``CriticLow`` / ``CriticHigh``. The networks are the same either way.
+    :param target_noise_draw: ``"per_sample"`` (TD3) or ``"per_batch"`` (authors' code) target
+        smoothing noise, both levels
     :param net_arch: hidden sizes of every network (paper: 300-300)
     :param actor_learning_rate: initial learning rate of both levels' actors
     :param gate_learning_rate: initial learning rate of the Gates
@@ -250,6 +292,8 @@ class HRL2EPolicy(BasePolicy):
         c: int = 10,
         n_low_level_policies: int = 3,
         gate_input: str = "state",
+        critic_input_units: str = "normalized",
+        target_noise_draw: str = "per_sample",
         net_arch: Sequence[int] = (300, 300),
         actor_learning_rate: float = 1e-4,
         gate_learning_rate: float = 1e-3,
@@ -267,6 +311,10 @@ class HRL2EPolicy(BasePolicy):
         )
         if gate_input not in GATE_INPUTS:
             raise ValueError(f"gate_input must be one of {GATE_INPUTS}, got {gate_input!r}")
+        if target_noise_draw not in TARGET_NOISE_DRAWS:
+            raise ValueError(f"target_noise_draw must be one of {TARGET_NOISE_DRAWS}, got {target_noise_draw!r}")
+        self.critic_input_units = critic_input_units
+        self.target_noise_draw = target_noise_draw
         self.state_dim = int(state_dim)
         self.goal_indices = [int(i) for i in goal_indices]
         self.goal_bound = [float(b) for b in goal_bound]
@@ -281,8 +329,15 @@ class HRL2EPolicy(BasePolicy):
     def _build(self, lr_schedule: Schedule) -> None:
         goal_dim = len(self.goal_indices)
         self.register_buffer("goal_scale", th.as_tensor(self.goal_bound, dtype=th.float32))
-        self.high_level = HighLevelTD3(self.observation_space.shape[0], goal_dim, self.net_arch)
-        self.low_level = LowLevelEnsemble(self.state_dim + goal_dim, self.action_space.shape[0], self.n_low_level_policies, self.net_arch)
+        action_half_range = (self.action_space.high - self.action_space.low) / 2
+        self.high_level = HighLevelTD3(
+            self.observation_space.shape[0], goal_dim, self.net_arch,
+            critic_scale(self.goal_bound, self.critic_input_units), self.target_noise_draw,
+        )
+        self.low_level = LowLevelEnsemble(
+            self.state_dim + goal_dim, self.action_space.shape[0], self.n_low_level_policies, self.net_arch,
+            critic_scale(action_half_range, self.critic_input_units), self.target_noise_draw,
+        )
         self.gates: Optional[Gates] = None
         if self.use_gates:
             self.gates = Gates(self.state_dim, self.goal_indices, self.n_low_level_policies, self.net_arch, self.gate_input)
@@ -324,6 +379,8 @@ class HRL2EPolicy(BasePolicy):
             c=self.c,
             n_low_level_policies=self.n_low_level_policies,
             gate_input=self.gate_input,
+            critic_input_units=self.critic_input_units,
+            target_noise_draw=self.target_noise_draw,
             net_arch=self.net_arch,
             actor_learning_rate=self.actor_learning_rate,
             gate_learning_rate=self.gate_learning_rate,

@@ -1,0 +1,116 @@
+"""Periodic evaluation of a hierarchical agent under several evaluation protocols at once.
+
+``ProtocolEvalCallback`` is what the zoo launcher uses in place of SB3's ``EvalCallback``: every
+``eval_freq`` steps, from ``learning_starts`` on (the HRL2E authors start evaluating at
+``start_timestep``; an evaluation during the random warm-up scores an untrained policy), it plays
+``n_eval_episodes`` episodes under each protocol (:mod:`sb3_hrl2e.common.evaluation`) and writes,
+per protocol, the zoo's ``evaluations.npz`` fields plus the closest distance to the target.
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Optional
+
+import gymnasium as gym
+import numpy as np
+from stable_baselines3.common.callbacks import BaseCallback
+
+from sb3_hrl2e.common.evaluation import EvaluationResult, evaluate_success, get_protocol
+
+
+def evaluations_file(protocol: str, primary: bool) -> str:
+    """The file name of a protocol's evaluations: ``evaluations.npz`` for the primary protocol (the
+    zoo's file, read by ``sb3-hrl2e plot``), ``evaluations_<protocol>.npz`` for the others."""
+    return "evaluations.npz" if primary else f"evaluations_{protocol}.npz"
+
+
+class ProtocolEvalCallback(BaseCallback):
+    """Evaluate every ``eval_freq`` steps under each protocol of ``envs`` (the first is the primary).
+
+    Per protocol, ``<log_path>/evaluations[_<protocol>].npz`` holds ``timesteps`` (n,), and per
+    evaluation and episode ``results`` (returns), ``ep_lengths``, ``successes`` and
+    ``closest_distances`` (n, n_eval_episodes). The logger gets ``eval/<protocol>/success_rate``,
+    ``mean_return`` and ``closest_distance``; the primary protocol's also as ``eval/mean_reward``
+    and ``eval/success_rate`` (SB3's names). ``best_model.zip`` is saved when the primary mean
+    return improves (as SB3's ``EvalCallback``).
+
+    :param envs: protocol name -> the (non-vectorized) env that protocol evaluates on
+        (:func:`~sb3_hrl2e.common.evaluation.make_evaluation_env`)
+    :param n_eval_episodes: episodes per protocol and evaluation (seeds ``seed, seed + 1, ...``)
+    :param eval_freq: evaluate every this many calls (environment steps)
+    :param log_path: folder of the ``.npz`` files (None: none written)
+    :param best_model_save_path: folder of ``best_model.zip`` (None: not saved)
+    :param seed: seed of the first evaluation episode
+    :param verbose: 1 prints one line per protocol and evaluation
+    """
+
+    def __init__(
+        self,
+        envs: dict[str, gym.Env],
+        n_eval_episodes: int = 20,
+        eval_freq: int = 10_000,
+        log_path: Optional[str] = None,
+        best_model_save_path: Optional[str] = None,
+        seed: int = 0,
+        verbose: int = 1,
+    ):
+        super().__init__(verbose)
+        if not envs:
+            raise ValueError("ProtocolEvalCallback needs at least one protocol in envs")
+        for name in envs:
+            get_protocol(name)
+        self.envs = dict(envs)
+        self.primary = next(iter(self.envs))
+        self.n_eval_episodes = n_eval_episodes
+        self.eval_freq = eval_freq
+        self.log_path = log_path
+        self.best_model_save_path = best_model_save_path
+        self.seed = seed
+        self.best_mean_reward = -np.inf
+        self.last_mean_reward = -np.inf
+        self.history: dict[str, list[tuple[int, EvaluationResult]]] = {name: [] for name in self.envs}
+
+    def _on_step(self) -> bool:
+        if self.n_calls % self.eval_freq != 0 or self.num_timesteps < getattr(self.model, "learning_starts", 0):
+            return True
+        for name, env in self.envs.items():
+            result = evaluate_success(self.model, env, self.n_eval_episodes, self.seed, protocol=name)
+            self.history[name].append((self.num_timesteps, result))
+            self._record(name, result)
+            if self.log_path is not None:
+                self._write(name)
+        primary = self.history[self.primary][-1][1]
+        self.last_mean_reward = primary.mean_return
+        if primary.mean_return > self.best_mean_reward:
+            self.best_mean_reward = primary.mean_return
+            if self.best_model_save_path is not None:
+                self.model.save(os.path.join(self.best_model_save_path, "best_model"))
+        self.logger.dump(self.num_timesteps)
+        return True
+
+    def _record(self, name: str, result: EvaluationResult) -> None:
+        self.logger.record(f"eval/{name}/success_rate", result.success_rate)
+        self.logger.record(f"eval/{name}/mean_return", result.mean_return)
+        self.logger.record(f"eval/{name}/closest_distance", result.mean_closest_distance)
+        if name == self.primary:
+            self.logger.record("eval/mean_reward", result.mean_return)
+            self.logger.record("eval/success_rate", result.success_rate)
+            self.logger.record("eval/mean_ep_length", float(np.mean(result.lengths)))
+        if self.verbose >= 1:
+            print(
+                f"Eval num_timesteps={self.num_timesteps} [{name}]: success rate {result.success_rate:.2f}, "
+                f"mean return {result.mean_return:.1f}, closest distance {result.mean_closest_distance:.2f}"
+            )
+
+    def _write(self, name: str) -> None:
+        os.makedirs(self.log_path, exist_ok=True)
+        history = self.history[name]
+        np.savez(
+            os.path.join(self.log_path, evaluations_file(name, name == self.primary)),
+            timesteps=np.array([step for step, _ in history]),
+            results=np.array([r.returns for _, r in history]),
+            ep_lengths=np.array([r.lengths for _, r in history]),
+            successes=np.array([r.successes for _, r in history]),
+            closest_distances=np.array([r.closest_distances for _, r in history]),
+        )
