@@ -1,4 +1,4 @@
-"""sb3-hrl2e: train (the rl-zoo launcher), sweep (on Ray Tune), evaluate, plot and video for HRL2E, HIRO and HAC.
+"""sb3-hrl2e: train (the rl-zoo launcher), sweep (on Ray Tune), evaluate, plot, video and trajectories for HRL2E, HIRO and HAC.
 
     sb3-hrl2e train --algo hrl2e --env hrl2e/AntMaze-v0 -n 10000 --eval-freq 5000 --eval-episodes 2 --progress
     sb3-hrl2e sweep --algos hrl2e hiro --envs AntMazeHRL2E --seeds 0 1 2 -f logs   # 6 trials on Ray Tune
@@ -6,6 +6,7 @@
     sb3-hrl2e evaluate logs/hrl2e/hrl2e-AntMaze-v0_1/hrl2e-AntMaze-v0.zip -n 20     # or a given .zip
     sb3-hrl2e plot -f logs --env hrl2e/AntMaze-v0 --algos hrl2e hiro -o docs/fig3_antmaze
     MUJOCO_GL=egl sb3-hrl2e video --algo hrl2e --env hrl2e/AntMaze-v0 -f logs -o antmaze.mp4
+    sb3-hrl2e trajectories --algo hrl2e --env hrl2e/AntMaze-v0 -f logs -n 10 --goals -o antmaze_paths
 
 sb3-hrl2e train --help lists the training options.
 """
@@ -137,6 +138,47 @@ def video(path: str | os.PathLike, out: str, algo: Optional[str] = None, env: Op
     return n_frames
 
 
+def checkpoint_in(run: Path, step: Optional[int]) -> Path:
+    """The agent of a zoo run folder: the final ``<env name>.zip``, or with ``step`` the zoo's
+    ``--save-freq`` checkpoint ``rl_model_<step>_steps.zip``."""
+    if step is not None:
+        path = run / f"rl_model_{step}_steps.zip"
+        if not path.is_file():
+            steps = sorted(int(p.name.split("_")[2]) for p in run.glob("rl_model_*_steps.zip"))
+            raise ValueError(f"{run} has no checkpoint at step {step}; it has {steps or 'none'} (train with --save-freq)")
+        return path
+    finals = [p for p in run.glob("*.zip") if p.name != "best_model.zip" and not p.name.startswith("rl_model_")]
+    if len(finals) != 1:
+        raise ValueError(f"{run} holds no single final agent .zip (found {[p.name for p in finals]}): pass the .zip or --step")
+    return finals[0]
+
+
+def trajectories(path: str | os.PathLike, out: str, algo: Optional[str] = None, env: Optional[str] = None,
+                 n_episodes: int = 10, seed: int = 10_000, protocol: str = "hrl2e", goals: bool = False,
+                 step: Optional[int] = None) -> int:
+    """Draw the torso paths of ``n_episodes`` deterministic episodes of a saved agent (a ``.zip``,
+    or a zoo run folder with ``step`` picking a checkpoint) on the task's map: ``<out>.png`` and
+    ``<out>.svg``. Returns the number of paths drawn."""
+    from sb3_hrl2e.common.evaluation import make_evaluation_env
+    from sb3_hrl2e.trajectories import play, plot_trajectories
+
+    path = Path(path)
+    if path.is_dir():
+        path = checkpoint_in(path, step)
+    algo, model = load_model(path, algo)
+    env = env or _infer_env(path)
+    eval_env = make_evaluation_env(env, protocol)
+    if not hasattr(eval_env.unwrapped, "maze_map"):
+        raise ValueError(f"trajectories draws the ant tasks' maps ({env} has no maze_map)")
+    played = play(model, eval_env, n_episodes, seed, protocol)
+    n_success = sum(t.success for t in played)
+    title = f"{algo} on {env} ({path.name}): {n_success}/{n_episodes} successes, {protocol!r} protocol"
+    parts = plot_trajectories(played, eval_env.unwrapped, out, title, goals)
+    eval_env.close()
+    print(f"wrote {out}.png and {out}.svg ({len(parts['paths'])} paths, {n_success} successes)")
+    return len(parts["paths"])
+
+
 def build_parser() -> argparse.ArgumentParser:
     from sb3_hrl2e.common.evaluation import PROTOCOLS
     from sb3_hrl2e.zoo import ALGORITHMS
@@ -184,6 +226,20 @@ def build_parser() -> argparse.ArgumentParser:
     vi.add_argument("-n", "--n-steps", type=int, default=500)
     vi.add_argument("--seed", type=int, default=0)
     vi.add_argument("--fps", type=int, default=30)
+
+    tr = sub.add_parser("trajectories", help="the torso paths of evaluation episodes on the task's top-down map (PNG, SVG)")
+    tr.add_argument("model", nargs="?", help="a saved .zip or a zoo run folder (default: the run given by -f/--algo/--env/--exp-id)")
+    tr.add_argument("-f", "--folder", default="logs", help="the zoo's log folder (without a model path)")
+    tr.add_argument("--exp-id", type=int, default=0, help="zoo run id (0: the latest)")
+    tr.add_argument("--load-best", action="store_true", help="the run's best_model.zip")
+    tr.add_argument("--step", type=int, help="with a run folder: its checkpoint rl_model_<step>_steps.zip")
+    tr.add_argument("-o", "--out", default="trajectories", help="output path without suffix (.png and .svg)")
+    tr.add_argument("--algo")
+    tr.add_argument("--env")
+    tr.add_argument("-n", "--n-episodes", type=int, default=10)
+    tr.add_argument("--seed", type=int, default=10_000, help="seed of the first episode")
+    tr.add_argument("--protocol", default="hrl2e", choices=sorted(PROTOCOLS), help="how the agent acts and the episodes end")
+    tr.add_argument("--goals", action="store_true", help="mark the high level's goals f(s) + g where they were issued")
     return parser
 
 
@@ -212,6 +268,11 @@ def main(argv: Optional[Sequence[str]] = None) -> None:
         elif args.command == "video":
             path, algo, env = _model_from_args(args)
             video(path, args.out, algo, env, args.n_steps, args.seed, args.fps)
+        elif args.command == "trajectories":
+            path, algo, env = _model_from_args(args)
+            if args.step is not None and path.suffix == ".zip":
+                path = path.parent  # the checkpoint of that zip's run folder
+            trajectories(path, args.out, algo, env, args.n_episodes, args.seed, args.protocol, args.goals, args.step)
     except (ValueError, FileNotFoundError) as error:
         raise SystemExit(f"error: {error}") from None
 

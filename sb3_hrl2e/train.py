@@ -124,31 +124,35 @@ def _check_entry(algo: str, env_id: str, conf: str, params: dict, params_text: O
 
 def main(argv: Optional[Sequence[str]] = None, experiment_manager: Optional[Callable[..., Any]] = None) -> None:
     """Register our algorithms and run ``rl_zoo3.train.train()`` on the rewritten arguments, with
-    ``experiment_manager`` (default :class:`~sb3_hrl2e.common.resume.ContinuingExperimentManager`,
-    called with the zoo's ``ExperimentManager`` arguments) in place of the zoo's ``ExperimentManager``."""
+    ``experiment_manager`` (default :class:`~sb3_hrl2e.common.resume.ContinuingExperimentManager`
+    with the periodic evaluation's protocols, called with the zoo's ``ExperimentManager``
+    arguments) in place of the zoo's ``ExperimentManager``."""
+    import functools
+
+    import envs
+    from sb3_hrl2e import zoo
+    from sb3_hrl2e.common.resume import ContinuingExperimentManager
+
     argv = list(sys.argv[1:] if argv is None else argv)
+    known, _ = _pre_parser().parse_known_args(argv)
     if "-h" in argv or "--help" in argv:
         print(__doc__)
-        new_argv = argv
+        new_argv, manager = argv, ContinuingExperimentManager
     else:
         try:
             new_argv = zoo_argv(argv)
+            manager = functools.partial(
+                ContinuingExperimentManager,
+                eval_protocols=eval_protocols(known.algo, envs.resolve_env_id(known.env), known.eval_protocol),
+                eval_env_overrides=zoo.parse_params(known.eval_env_kwargs),
+            )
         except (ValueError, FileNotFoundError) as error:
             raise SystemExit(f"error: {error}") from None
-    from sb3_hrl2e import zoo
-
     zoo.register_algorithms()
-    import functools
-
     import rl_zoo3.train
 
-    import envs
-    from sb3_hrl2e.common.resume import ContinuingExperimentManager
-
-    known, _ = _pre_parser().parse_known_args(argv)
-    protocols = eval_protocols(known.algo, envs.resolve_env_id(known.env), known.eval_protocol)
     zoo_manager = rl_zoo3.train.ExperimentManager
-    rl_zoo3.train.ExperimentManager = experiment_manager or functools.partial(ContinuingExperimentManager, eval_protocols=protocols)
+    rl_zoo3.train.ExperimentManager = experiment_manager or manager
     try:
         with zoo.zoo_argv("sb3-hrl2e train", new_argv):
             rl_zoo3.train.train()

@@ -74,3 +74,30 @@ def test_checkpoints_keep_the_buffers_and_i_continues_the_step_count(tmp_path):
     assert resumed.num_timesteps == 150
     resumed.load_replay_buffer(logs / "hrl2e" / "hrl2e-AntMazeHRL2E-v0_2" / "replay_buffer.pkl")
     assert resumed.replay_buffer.size() == 149  # 99 loaded + 50 new
+
+
+def test_paper_task_evaluates_both_protocols_from_learning_starts_with_the_closest_distance(tmp_path):
+    logs = tmp_path / "logs"
+    train.main([
+        "--algo", "hiro", "--env", "AntMazeHRL2E", "-f", str(logs), "--seed", "0", "--num-threads", "1", "-n", "200",
+        "--eval-freq", "50", "--eval-episodes", "2", "--eval-env-kwargs", "max_episode_steps:10",
+        "-params", "learning_starts:100", "batch_size:16", "buffer_size:2000", "policy_kwargs:dict(net_arch=[16])",
+    ])
+    run = logs / "hiro" / "hrl2e-AntMazeHRL2E-v0_1"
+    for name in ("evaluations.npz", "evaluations_authors-replan.npz"):
+        data = np.load(run / name)
+        assert data["timesteps"].tolist() == [100, 150, 200]  # none during the random warm-up
+        for key in ("results", "ep_lengths", "successes", "closest_distances"):
+            assert data[key].shape == (3, 2)
+        assert (data["ep_lengths"] == 10).all()  # the user's --eval-env-kwargs reach both protocols
+        # the ant starts at (0, 0), 16 from the target, and cannot get far in 10 steps
+        assert np.all((data["closest_distances"] > 14) & (data["closest_distances"] <= 16.5))
+    assert (run / "best_model.zip").is_file()
+
+
+def test_only_hrl2e_and_hiro_on_the_paper_tasks_add_the_authors_protocol():
+    assert train.eval_protocols("hrl2e", "hrl2e/AntPush-v0", "hrl2e") == ("hrl2e", "authors-replan")
+    assert train.eval_protocols("hiro", "hrl2e/AntMazeHRL2E-v0", "hiro") == ("hiro", "authors-replan")
+    assert train.eval_protocols("hac", "hrl2e/AntMazeHRL2E-v0", "hrl2e") == ("hrl2e",)
+    assert train.eval_protocols("hrl2e", "hrl2e/AntMaze-v0", "hrl2e") == ("hrl2e",)
+    assert train.eval_protocols("hiro", "hrl2e/AntCorridor-v0", "hrl2e") == ("hrl2e",)

@@ -90,7 +90,7 @@ def make_evaluation_env(env: str, protocol: str = DEFAULT_PROTOCOL, **make_kwarg
     return make_goal_conditioned_env(env_id, **{**protocol_env_kwargs(env_id, protocol), **make_kwargs})
 
 
-def _replan_predict(model: Any, obs: np.ndarray) -> np.ndarray:
+def replan_predict(model: Any, obs: np.ndarray) -> np.ndarray:
     """The authors' per-step action (``HRL2EPolicy.replan_action``) in the action space's units."""
     policy = model.policy
     if not hasattr(policy, "replan_action"):
@@ -128,7 +128,7 @@ def evaluate_success(
         nearest = float(info.get("distance", np.nan))
         while True:
             if spec.replan:
-                action = _replan_predict(model, obs[None])
+                action = replan_predict(model, obs[None])
             else:
                 action, state = model.predict(obs[None], state=state, episode_start=start, deterministic=deterministic)
             start = np.zeros(1, dtype=bool)

@@ -7,7 +7,7 @@ from __future__ import annotations
 import contextlib
 import functools
 import os
-from typing import Iterator
+from typing import Iterator, Optional
 
 from rl_zoo3.exp_manager import ExperimentManager
 from stable_baselines3.common.base_class import BaseAlgorithm
@@ -46,11 +46,14 @@ class ContinuingExperimentManager(ExperimentManager):
 
     :param eval_protocols: protocol names, the primary first (the one ``--eval-protocol`` set up
         the zoo's evaluation env for); the zoo's ``ExperimentManager`` arguments follow
+    :param eval_env_overrides: the user's ``--eval-env-kwargs``, applied to the other protocols'
+        envs too (over the protocol's own settings, as on the primary)
     """
 
-    def __init__(self, *args, eval_protocols: tuple[str, ...] = ("hrl2e",), **kwargs):
+    def __init__(self, *args, eval_protocols: tuple[str, ...] = ("hrl2e",), eval_env_overrides: Optional[dict] = None, **kwargs):
         super().__init__(*args, **kwargs)
         self.eval_protocols = tuple(eval_protocols)
+        self.eval_env_overrides = dict(eval_env_overrides or {})
 
     def create_callbacks(self) -> None:
         super().create_callbacks()
@@ -79,7 +82,8 @@ class ContinuingExperimentManager(ExperimentManager):
         if not isinstance(zoo_eval_env, DummyVecEnv) or zoo_eval_env.num_envs != 1:
             raise ValueError(f"the periodic evaluation needs --n-eval-envs 1 (a DummyVecEnv of one env), got {zoo_eval_env!r}")
         primary, *others = self.eval_protocols
-        return {primary: zoo_eval_env.envs[0], **{name: make_evaluation_env(self.env_name.gym_id, name) for name in others}}
+        extra = {name: make_evaluation_env(self.env_name.gym_id, name, **self.eval_env_overrides) for name in others}
+        return {primary: zoo_eval_env.envs[0], **extra}
 
     def learn(self, model: BaseAlgorithm) -> None:
         if not self.continue_training:

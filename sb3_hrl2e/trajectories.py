@@ -1,0 +1,128 @@
+"""Where the ant goes: the torso's xy path of evaluation episodes on the task's top-down map.
+
+A success rate of 0 says nothing about whether the ant gets closer; this picture does. The map is
+drawn from the task itself (``maze_map``, ``cell_xy``, ``cell_size``, ``target``): walls, the
+start, the target with its success disc (radius 5) and, on AntPush, the block's starting cell.
+Optionally the high level's goals ``f(s) + g`` are marked where they were issued (every c steps).
+
+    sb3-hrl2e trajectories --algo hiro --env AntCorridor -f logs -n 10 --goals -o corridor_paths
+"""
+
+from __future__ import annotations
+
+from typing import Any, NamedTuple, Optional
+
+import numpy as np
+
+from sb3_hrl2e.common.evaluation import replan_predict, get_protocol
+
+
+class Trajectory(NamedTuple):
+    """One episode: ``xy`` (T + 1, 2) torso positions from the reset on, ``goals`` (n, 2) the
+    absolute points ``f(s) + g`` the high level sent the ant to (empty when not recorded),
+    ``success`` under the protocol, and ``closest_distance`` to the target."""
+
+    xy: np.ndarray
+    goals: np.ndarray
+    success: bool
+    closest_distance: float
+
+
+def play(model: Any, env: Any, n_episodes: int = 10, seed: int = 0, protocol: str = "hrl2e") -> list[Trajectory]:
+    """Play ``n_episodes`` deterministic episodes (seeds ``seed, seed + 1, ...``) of ``model`` on
+    ``env`` (a goal-conditioned env of an ant task, e.g. ``make_evaluation_env(env_id, protocol)``)
+    as ``protocol`` acts and scores, recording the torso path and the goals issued."""
+    spec = get_protocol(protocol)
+    trajectories = []
+    for episode in range(n_episodes):
+        obs, info = env.reset(seed=seed + episode)
+        xy, goals, nearest = [_torso_xy(env)], [], float(info.get("distance", np.nan))
+        state, start, success = None, np.ones(1, dtype=bool), False
+        while True:
+            if spec.replan:
+                action = replan_predict(model, obs[None])
+            else:
+                action, state = model.predict(obs[None], state=state, episode_start=start, deterministic=True)
+                if _issued_goal(state, model):
+                    goals.append(np.asarray(state.position[0])[:2] + np.asarray(state.goal[0])[:2])
+            start = np.zeros(1, dtype=bool)
+            obs, _, terminated, truncated, info = env.step(action[0])
+            xy.append(_torso_xy(env))
+            nearest = float(np.fmin(nearest, info.get("distance", np.nan)))
+            success = bool(info.get("is_success", False))
+            if terminated or truncated or (success and spec.success_at == "any"):
+                break
+        trajectories.append(Trajectory(np.array(xy), np.array(goals).reshape(-1, 2), success, nearest))
+    return trajectories
+
+
+def _torso_xy(env: Any) -> np.ndarray:
+    return np.array(env.unwrapped.data.qpos[:2], dtype=float)
+
+
+def _issued_goal(state: Any, model: Any) -> bool:
+    """Whether the hierarchy state says a new goal was issued at this step (HRL2E / HIRO's
+    ``HierarchyState``: ``c - 1`` steps left right after a goal is set)."""
+    c = getattr(model, "c", None)
+    return c is not None and hasattr(state, "steps_left") and int(state.steps_left[0]) == c - 1
+
+
+def draw_map(ax: Any, task: Any) -> dict[str, list]:
+    """Draw ``task`` (an unwrapped ant env) top-down on ``ax`` in maze coordinates; returns the
+    patches drawn by kind (``"walls"``, ``"block"``, ``"target"``)."""
+    from matplotlib.patches import Circle, Rectangle
+
+    size = task.cell_size
+    drawn: dict[str, list] = {"walls": [], "block": [], "target": []}
+    for i, row in enumerate(task.maze_map):
+        for j, cell in enumerate(row):
+            if cell == 1 or cell == "M":
+                x, y = task.cell_xy(i, j)
+                kind = "walls" if cell == 1 else "block"
+                patch = Rectangle((x - size / 2, y - size / 2), size, size, facecolor="0.35" if cell == 1 else "tab:red",
+                                  edgecolor="none", alpha=1.0 if cell == 1 else 0.5, zorder=1)
+                ax.add_patch(patch)
+                drawn[kind].append(patch)
+    target = np.asarray(task.target, dtype=float)[:2]
+    disc = Circle(tuple(target), 5.0, facecolor="tab:green", alpha=0.25, edgecolor="tab:green", zorder=1)
+    ax.add_patch(disc)
+    drawn["target"].append(disc)
+    ax.plot(*target, marker="*", color="tab:green", markersize=14, zorder=4, label="target (success within 5)")
+    ax.plot(0, 0, marker="o", color="black", markersize=7, zorder=4, label="start")
+    rows, cols = len(task.maze_map), len(task.maze_map[0])
+    low, high = task.cell_xy(0, 0) - size / 2, task.cell_xy(rows - 1, cols - 1) + size / 2
+    ax.set_xlim(low[0], high[0])
+    ax.set_ylim(low[1], high[1])
+    ax.set_aspect("equal")
+    ax.set_xlabel("x")
+    ax.set_ylabel("y")
+    return drawn
+
+
+def plot_trajectories(trajectories: list[Trajectory], task: Any, out: str, title: Optional[str] = None,
+                      goals: bool = False) -> dict[str, Any]:
+    """Draw the paths on the task's map and write ``<out>.png`` and ``<out>.svg``; returns the
+    figure's parts (``"walls"``, ``"paths"``, ``"goals"`` artists) for checking."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 6))
+    drawn = draw_map(ax, task)
+    colors = plt.get_cmap("viridis")(np.linspace(0, 0.9, max(1, len(trajectories))))
+    paths, markers = [], []
+    for k, (trajectory, color) in enumerate(zip(trajectories, colors)):
+        (line,) = ax.plot(*trajectory.xy.T, color=color, linewidth=1.2, zorder=3,
+                          label=f"episode {k}: {'success' if trajectory.success else 'closest'} {trajectory.closest_distance:.1f}")
+        ax.plot(*trajectory.xy[-1], marker="x", color=color, zorder=4)
+        paths.append(line)
+        if goals and len(trajectory.goals):
+            markers.append(ax.scatter(*trajectory.goals.T, s=12, color=color, marker="^", alpha=0.6, zorder=2))
+    ax.set_title(title or f"{len(trajectories)} episodes")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=7)
+    fig.tight_layout()
+    for suffix in (".png", ".svg"):
+        fig.savefig(out + suffix, dpi=120, bbox_inches="tight")
+    plt.close(fig)
+    return {"walls": drawn["walls"], "paths": paths, "goals": markers}

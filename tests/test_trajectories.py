@@ -1,0 +1,53 @@
+"""sb3-hrl2e trajectories: the torso paths of evaluation episodes on the task's map."""
+
+import numpy as np
+import pytest
+
+from sb3_hrl2e import cli, train
+from sb3_hrl2e.common.evaluation import make_evaluation_env
+from sb3_hrl2e.trajectories import play, plot_trajectories
+
+TINY = ["learning_starts:50", "batch_size:16", "buffer_size:2000", "policy_kwargs:dict(net_arch=[16])"]
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    logs = tmp_path_factory.mktemp("traj") / "logs"
+    train.main(["--algo", "hiro", "--env", "AntPush", "-f", str(logs), "--seed", "0", "--num-threads", "1", "-n", "200",
+                "--eval-freq", "-1", "--save-freq", "100", "-params", *TINY])
+    return logs / "hiro" / "hrl2e-AntPush-v0_1"
+
+
+def test_paths_start_at_the_reset_and_follow_the_torso(run):
+    _, model = cli.load_model(run / "hrl2e-AntPush-v0.zip")
+    env = make_evaluation_env("AntPush", "hrl2e", max_episode_steps=30)
+    played = play(model, env, n_episodes=2, seed=3)
+    assert len(played) == 2
+    for trajectory in played:
+        assert trajectory.xy.shape == (31, 2)  # the reset and 30 steps
+        assert np.abs(trajectory.xy[0]).max() < 0.2  # the ant starts at (0, 0) (reset noise 0.1)
+        assert trajectory.goals.shape == (3, 2)  # one goal per c = 10 steps
+        assert trajectory.closest_distance == pytest.approx(np.min(np.linalg.norm(trajectory.xy - [0, 19], axis=1)), abs=1e-6)
+
+
+def test_map_walls_match_the_maze_and_one_path_per_episode(run, tmp_path):
+    _, model = cli.load_model(run / "hrl2e-AntPush-v0.zip")
+    env = make_evaluation_env("AntPush", "hrl2e", max_episode_steps=20)
+    parts = plot_trajectories(play(model, env, 3), env.unwrapped, str(tmp_path / "paths"), goals=True)
+    task = env.unwrapped
+    walls = [(i, j) for i, row in enumerate(task.maze_map) for j, cell in enumerate(row) if cell == 1]
+    drawn = sorted((round(p.get_x() + p.get_width() / 2, 6), round(p.get_y() + p.get_height() / 2, 6)) for p in parts["walls"])
+    assert drawn == sorted(tuple(np.round(task.cell_xy(i, j), 6)) for i, j in walls)
+    assert all(p.get_width() == task.cell_size for p in parts["walls"])
+    assert len(parts["paths"]) == 3 and len(parts["goals"]) == 3
+    assert (tmp_path / "paths.png").stat().st_size > 0 and (tmp_path / "paths.svg").stat().st_size > 0
+
+
+def test_cli_draws_from_a_run_folder_step_and_from_a_zip(run, tmp_path, capsys):
+    cli.main(["trajectories", str(run), "--step", "100", "-n", "2", "-o", str(tmp_path / "at100")])
+    assert "2 paths" in capsys.readouterr().out
+    assert (tmp_path / "at100.png").is_file() and (tmp_path / "at100.svg").is_file()
+    cli.main(["trajectories", str(run / "hrl2e-AntPush-v0.zip"), "-n", "1", "--goals", "-o", str(tmp_path / "final")])
+    assert "1 paths" in capsys.readouterr().out
+    with pytest.raises(SystemExit, match=r"no checkpoint at step 150; it has \[100, 200\]"):
+        cli.main(["trajectories", str(run), "--step", "150", "-o", str(tmp_path / "x")])
