@@ -214,6 +214,9 @@ def build_parser() -> argparse.ArgumentParser:
     pl.add_argument("--after-warmup", action="store_true",
                     help="x-axis: steps after each run's random warm-up (learning_starts in its config.yml), "
                     "the HRL2E paper's Fig. 3 axis; default: environment steps since the start")
+    pl.add_argument("--protocol", choices=sorted(PROTOCOLS),
+                    help="the evaluations of this protocol (evaluations_<protocol>.npz, or evaluations.npz where it "
+                    "was the run's primary one); default: each run's evaluations.npz")
 
     vi = sub.add_parser("video", help="MP4/GIF of an episode with target and subgoal markers")
     vi.add_argument("model", nargs="?", help="a saved .zip (default: the zoo run given by -f/--algo/--env/--exp-id)")
@@ -264,7 +267,8 @@ def main(argv: Optional[Sequence[str]] = None) -> None:
 
             for algo in args.algos:
                 zoo.check_algo(algo)
-            plot_success(args.folder, envs.resolve_env_id(args.env), args.algos, args.out, args.title, args.after_warmup)
+            plot_success(args.folder, envs.resolve_env_id(args.env), args.algos, args.out, args.title, args.after_warmup,
+                         args.protocol)
         elif args.command == "video":
             path, algo, env = _model_from_args(args)
             video(path, args.out, algo, env, args.n_steps, args.seed, args.fps)

@@ -7,6 +7,10 @@ shortest one and drawn as their mean with a +-1 std band.
 
 A run continued with ``-i`` (a new run folder) is joined to the run it continues.
 
+``protocol`` picks which evaluations are drawn: by default the zoo's ``evaluations.npz`` (the
+run's primary protocol), or a named one, e.g. ``"authors-replan"`` from
+``evaluations_authors-replan.npz`` (:func:`sb3_hrl2e.common.callbacks.evaluations_path`).
+
 Two x-axes: environment steps since the start (``after_warmup=False``), or, as the HRL2E paper's
 Fig. 3 (its authors log at ``t - start_timestep``), steps after the run's random warm-up
 (``learning_starts``, read from the run's ``config.yml``), evaluations before it left out.
@@ -65,14 +69,17 @@ def continued_from(run: str | os.PathLike) -> Optional[Path]:
     return parent if parent is not None and (parent / "evaluations.npz").is_file() else None
 
 
-def evaluation_history(run: str | os.PathLike) -> dict[str, np.ndarray]:
+def evaluation_history(run: str | os.PathLike, protocol: Optional[str] = None) -> dict[str, np.ndarray]:
     """``timesteps`` (E,), ``successes`` (E, episodes) and ``results`` (E, episodes) of a run
     together with the runs it continues: the earlier run's evaluations before the first of this
     one, then this one's (a killed run's evaluations after its checkpoint are superseded).
 
     :raises ValueError: when a log has no ``successes`` (the env reported no ``is_success``)
+    :raises FileNotFoundError: when the run has no evaluations under ``protocol``
     """
-    path = Path(run) / "evaluations.npz"
+    from sb3_hrl2e.common.callbacks import evaluations_path
+
+    path = evaluations_path(run, protocol)
     with np.load(path) as data:
         if "successes" not in data or data["successes"].size == 0:
             raise ValueError(f"{path} has no 'successes': the env must report info['is_success']")
@@ -80,7 +87,7 @@ def evaluation_history(run: str | os.PathLike) -> dict[str, np.ndarray]:
     parent = continued_from(run)
     if parent is None:
         return history
-    earlier = evaluation_history(parent)
+    earlier = evaluation_history(parent, protocol)
     keep = earlier["timesteps"] < history["timesteps"][0]
     return {key: np.concatenate([earlier[key][keep], history[key]]) for key in history}
 
@@ -100,7 +107,7 @@ def final_runs(folder: str | os.PathLike, algo: str, env_id: str) -> list[Path]:
 
 
 def load_success_curves(
-    folder: str | os.PathLike, algo: str, env_id: str, after_warmup: bool = False
+    folder: str | os.PathLike, algo: str, env_id: str, after_warmup: bool = False, protocol: Optional[str] = None
 ) -> tuple[np.ndarray, np.ndarray]:
     """``(timesteps (E,), success rates (n_runs, E))`` of every run of ``algo`` on ``env_id``: one
     curve per run that no other run continues (see :func:`evaluation_history`); with
@@ -111,7 +118,7 @@ def load_success_curves(
     """
     curves = []
     for run in final_runs(folder, algo, env_id):
-        history = evaluation_history(run)
+        history = evaluation_history(run, protocol)
         steps, rates = history["timesteps"], history["successes"].astype(float).mean(axis=1)
         if after_warmup:
             start = learning_starts_of(run)
@@ -128,10 +135,12 @@ def plot_success(
     out: str | os.PathLike,
     title: Optional[str] = None,
     after_warmup: bool = False,
+    protocol: Optional[str] = None,
 ):
     """Draw Fig. 3 for ``env_id`` and write ``<out>.png`` and ``<out>.svg`` (``out`` without or with
     a ``.png``/``.svg`` suffix); ``after_warmup`` puts steps after the random warm-up on the x-axis
-    (the paper's axis). Algorithms without logs are skipped with a message; at least one must have
+    (the paper's axis); ``protocol`` names the evaluations drawn (default: each run's
+    ``evaluations.npz``). Algorithms without logs are skipped with a message; at least one must have
     some. Returns the matplotlib ``Figure`` (one ``Line2D`` per algorithm on its axes)."""
     import matplotlib
 
@@ -142,7 +151,7 @@ def plot_success(
     drawn = []
     for algo in algos:
         try:
-            steps, rates = load_success_curves(folder, algo, env_id, after_warmup)
+            steps, rates = load_success_curves(folder, algo, env_id, after_warmup, protocol)
         except FileNotFoundError as error:
             print(f"skipping {algo}: {error}")
             continue
@@ -158,7 +167,7 @@ def plot_success(
             f"-f {folder} --eval-freq 5000 --eval-episodes 2` (an evaluation every 5000 steps)"
         )
     ax.set_xlabel("steps after the random warm-up (learning_starts)" if after_warmup else "environment steps")
-    ax.set_ylabel("success rate")
+    ax.set_ylabel("success rate" + (f" ({protocol!r} protocol)" if protocol else ""))
     ax.set_ylim(-0.02, 1.02)
     ax.set_title(title or env_id)
     ax.grid(alpha=0.3)

@@ -11,12 +11,12 @@ from sb3_hrl2e.sweep.summary import COLUMNS, format_table, summarize, write_csv
 STEPS = [100, 200, 300, 400]
 
 
-def _run(folder, rates, episodes=2):
-    """A run folder whose evaluations.npz has ``rates`` (multiples of 1 / episodes) at STEPS."""
-    folder.mkdir(parents=True)
+def _run(folder, rates, episodes=2, name="evaluations.npz", **fields):
+    """A run folder whose ``name`` has ``rates`` (multiples of 1 / episodes) at STEPS."""
+    folder.mkdir(parents=True, exist_ok=True)
     successes = [[i < rate * episodes for i in range(episodes)] for rate in rates]
-    np.savez(folder / "evaluations.npz", timesteps=STEPS, results=np.zeros((len(rates), episodes)),
-             ep_lengths=np.ones((len(rates), episodes)), successes=successes)
+    np.savez(folder / name, timesteps=STEPS, results=np.zeros((len(rates), episodes)),
+             ep_lengths=np.ones((len(rates), episodes)), successes=successes, **fields)
     return folder
 
 
@@ -28,6 +28,8 @@ def test_final_best_and_first_success_over_seeds(tmp_path):
         ("hiro", "E", tmp_path / "never-evaluated"),
     ]
     hrl2e, hiro = summarize(runs)
+    (never,) = summarize([("hac", "E", tmp_path / "never-evaluated")])
+    assert (never["protocol"], never["seeds"]) == ("-", 0)
     assert (hrl2e["algo"], hrl2e["seeds"], hiro["algo"], hiro["seeds"]) == ("hrl2e", 2, "hiro", 1)
     assert (hrl2e["final_success_mean"], hrl2e["final_success_std"]) == pytest.approx((0.75, 0.25))
     assert (hrl2e["best_success_mean"], hrl2e["best_success_std"]) == pytest.approx((1.0, 0.0))
@@ -40,5 +42,13 @@ def test_final_best_and_first_success_over_seeds(tmp_path):
         rows = list(csv.DictReader(f))
     assert list(rows[0]) == list(COLUMNS) and rows[0]["first_success_step_mean"] == "300.0"
     table = format_table([hrl2e, hiro]).splitlines()
-    assert table[1].split() == ["hrl2e", "E", "2", "0.75", "+-", "0.25", "1.00", "+-", "0.00", "300", "+-", "100", "(2/2", "seeds)"]
-    assert table[2].split() == ["hiro", "E", "1", "0.00", "+-", "0.00", "0.00", "+-", "0.00", "-", "(0/1", "seeds)"]
+    assert table[1].split() == ["hrl2e", "E", "primary", "2", "0.75", "+-", "0.25", "1.00", "+-", "0.00", "300", "+-", "100", "(2/2", "seeds)"]
+    assert table[2].split() == ["hiro", "E", "primary", "1", "0.00", "+-", "0.00", "0.00", "+-", "0.00", "-", "(0/1", "seeds)"]
+
+
+def test_each_protocol_of_a_run_is_its_own_row(tmp_path):
+    run = _run(tmp_path / "a", [0, 0, 0.5, 0.5], protocol=np.array("hrl2e"))
+    _run(run, [0, 0.5, 1, 1], name="evaluations_authors-replan.npz", protocol=np.array("authors-replan"))
+    paper, authors = summarize([("hrl2e", "E", run)])
+    assert (paper["protocol"], paper["final_success_mean"], paper["first_success_step_mean"]) == ("hrl2e", 0.5, 300)
+    assert (authors["protocol"], authors["final_success_mean"], authors["first_success_step_mean"]) == ("authors-replan", 1.0, 200)

@@ -25,12 +25,32 @@ def evaluations_file(protocol: str, primary: bool) -> str:
     return "evaluations.npz" if primary else f"evaluations_{protocol}.npz"
 
 
+def evaluations_path(run: str | os.PathLike, protocol: Optional[str] = None) -> str:
+    """A run folder's evaluations under ``protocol``: ``evaluations_<protocol>.npz``, or
+    ``evaluations.npz`` when it was the run's primary protocol (its ``protocol`` field); with no
+    ``protocol``, ``evaluations.npz`` whatever it holds.
+
+    :raises FileNotFoundError: naming the file looked for when the run has none for ``protocol``
+    """
+    primary = os.path.join(os.fspath(run), "evaluations.npz")
+    if protocol is None:
+        return primary
+    own = os.path.join(os.fspath(run), evaluations_file(protocol, primary=False))
+    if os.path.isfile(own):
+        return own
+    if os.path.isfile(primary):
+        with np.load(primary) as data:
+            if "protocol" in data and str(data["protocol"]) == protocol:
+                return primary
+    raise FileNotFoundError(f"{run} has no evaluations under the {protocol!r} protocol ({own} nor an evaluations.npz of it)")
+
+
 class ProtocolEvalCallback(BaseCallback):
     """Evaluate every ``eval_freq`` steps under each protocol of ``envs`` (the first is the primary).
 
-    Per protocol, ``<log_path>/evaluations[_<protocol>].npz`` holds ``timesteps`` (n,), and per
+    Per protocol, ``<log_path>/evaluations[_<protocol>].npz`` holds ``timesteps`` (n,), per
     evaluation and episode ``results`` (returns), ``ep_lengths``, ``successes`` and
-    ``closest_distances`` (n, n_eval_episodes). The logger gets ``eval/<protocol>/success_rate``,
+    ``closest_distances`` (n, n_eval_episodes), and the ``protocol`` name. The logger gets ``eval/<protocol>/success_rate``,
     ``mean_return`` and ``closest_distance``; the primary protocol's also as ``eval/mean_reward``
     and ``eval/success_rate`` (SB3's names). ``best_model.zip`` is saved when the primary mean
     return improves (as SB3's ``EvalCallback``).
@@ -113,4 +133,5 @@ class ProtocolEvalCallback(BaseCallback):
             ep_lengths=np.array([r.lengths for _, r in history]),
             successes=np.array([r.successes for _, r in history]),
             closest_distances=np.array([r.closest_distances for _, r in history]),
+            protocol=np.array(name),
         )
