@@ -155,10 +155,10 @@ def checkpoint_in(run: Path, step: Optional[int]) -> Path:
 
 def trajectories(path: str | os.PathLike, out: str, algo: Optional[str] = None, env: Optional[str] = None,
                  n_episodes: int = 10, seed: int = 10_000, protocol: str = "hrl2e", goals: bool = False,
-                 step: Optional[int] = None) -> int:
+                 step: Optional[int] = None, max_episode_steps: Optional[int] = None) -> int:
     """Draw the torso paths of ``n_episodes`` deterministic episodes of a saved agent (a ``.zip``,
     or a zoo run folder with ``step`` picking a checkpoint) on the task's map: ``<out>.png`` and
-    ``<out>.svg``. Returns the number of paths drawn."""
+    ``<out>.svg`` (``max_episode_steps`` overrides the protocol's horizon). Returns the number of paths drawn."""
     from sb3_hrl2e.common.evaluation import make_evaluation_env
     from sb3_hrl2e.trajectories import play, plot_trajectories
 
@@ -167,7 +167,7 @@ def trajectories(path: str | os.PathLike, out: str, algo: Optional[str] = None, 
         path = checkpoint_in(path, step)
     algo, model = load_model(path, algo)
     env = env or _infer_env(path)
-    eval_env = make_evaluation_env(env, protocol)
+    eval_env = make_evaluation_env(env, protocol, **({"max_episode_steps": max_episode_steps} if max_episode_steps else {}))
     if not hasattr(eval_env.unwrapped, "maze_map"):
         raise ValueError(f"trajectories draws the ant tasks' maps ({env} has no maze_map)")
     played = play(model, eval_env, n_episodes, seed, protocol)
@@ -242,6 +242,7 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("-n", "--n-episodes", type=int, default=10)
     tr.add_argument("--seed", type=int, default=10_000, help="seed of the first episode")
     tr.add_argument("--protocol", default="hrl2e", choices=sorted(PROTOCOLS), help="how the agent acts and the episodes end")
+    tr.add_argument("--max-episode-steps", type=int, default=0, help="override the protocol's horizon (0: the protocol's)")
     tr.add_argument("--goals", action="store_true", help="mark the high level's goals f(s) + g where they were issued")
     return parser
 
@@ -276,7 +277,8 @@ def main(argv: Optional[Sequence[str]] = None) -> None:
             path, algo, env = _model_from_args(args)
             if args.step is not None and path.suffix == ".zip":
                 path = path.parent  # the checkpoint of that zip's run folder
-            trajectories(path, args.out, algo, env, args.n_episodes, args.seed, args.protocol, args.goals, args.step)
+            trajectories(path, args.out, algo, env, args.n_episodes, args.seed, args.protocol, args.goals, args.step,
+                         args.max_episode_steps or None)
     except (ValueError, FileNotFoundError) as error:
         raise SystemExit(f"error: {error}") from None
 

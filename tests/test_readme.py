@@ -21,6 +21,7 @@ TEST_LINE = 'pip install -e ".[test]" && pytest'
 TINY = {
     "train": {"-n": "200", "--eval-freq": "100", "--eval-episodes": "1"},
     "evaluate": {"-n": "1"},
+    "trajectories": {"-n": "1"},
 }
 # options appended to each command: short episodes and small networks
 EXTRA = {
@@ -28,6 +29,7 @@ EXTRA = {
               "-params", *TINY_PARAMS, *GATE_PARAMS],
     "evaluate": ["--max-episode-steps", "20"],
     "video": ["-n", "12"],
+    "trajectories": ["--max-episode-steps", "20"],
 }
 
 
@@ -59,7 +61,7 @@ WALK = bash_blocks(README)[0]
 
 def test_the_walk_installs_the_zoo_extra_first_and_ends_with_the_test_line():
     assert WALK[0] == 'pip install -e ".[zoo]"' and WALK[-1] == TEST_LINE
-    assert [split_command(c)[1][1] for c in WALK[1:-1]] == ["train", "evaluate", "plot", "video"]
+    assert [split_command(c)[1][1] for c in WALK[1:-1]] == ["train", "evaluate", "plot", "trajectories", "video"]
 
 
 def test_the_readme_walk_runs_in_order(tmp_path, monkeypatch, capsys):
@@ -77,6 +79,7 @@ def test_the_readme_walk_runs_in_order(tmp_path, monkeypatch, capsys):
     with np.load(run / "evaluations.npz") as data:
         assert list(data["timesteps"]) == [100, 200] and data["successes"].shape == (2, 1)
     assert (tmp_path / "antmaze_success.png").is_file() and (tmp_path / "antmaze_success.svg").is_file()
+    assert (tmp_path / "antmaze_paths.png").is_file() and (tmp_path / "antmaze_paths.svg").is_file()
     out = capsys.readouterr().out
     assert "success rate" in out and "wrote antmaze_success.png" in out
     if gl_available():
