@@ -36,6 +36,13 @@ EXPECTED = {
         "target": (0.0, 19.0),
         "nq": 17,
     },
+    # the diagnostic task: the authors' maze, the target at the end of the start's corridor (cell (1, 3))
+    "AntCorridor": {
+        "walls": ["11111", "1...1", "11..1", "1...1", "11111"],
+        "start": (1, 1),
+        "target": (16.0, 0.0),
+        "nq": 15,
+    },
 }
 
 
@@ -83,7 +90,7 @@ def test_spaces_and_motors(name):
     assert model.nq == EXPECTED[name]["nq"]
 
 
-@pytest.mark.parametrize("name,steps", [("AntMaze", 1500), ("AntMazeHRL2E", 1500), ("AntPush", 1000)])
+@pytest.mark.parametrize("name,steps", [("AntMaze", 1500), ("AntMazeHRL2E", 1500), ("AntPush", 1000), ("AntCorridor", 500)])
 def test_episode_length(name, steps):
     assert make(name).spec.max_episode_steps == steps
     assert make(name, max_episode_steps=500).spec.max_episode_steps == 500
@@ -138,7 +145,7 @@ def test_target_and_teleport(name):
     assert reward == pytest.approx(-info["distance"])
 
 
-@pytest.mark.parametrize("name,cell", [("AntMaze", (1, 3)), ("AntMazeHRL2E", (1, 3)), ("AntPush", (2, 1))])
+@pytest.mark.parametrize("name,cell", [("AntMaze", (1, 3)), ("AntMazeHRL2E", (1, 3)), ("AntPush", (2, 1)), ("AntCorridor", (3, 1))])
 def test_teleport_to_far_free_cell(name, cell):
     env = make(name)
     unwrapped = env.unwrapped

@@ -101,3 +101,8 @@ def test_only_hrl2e_and_hiro_on_the_paper_tasks_add_the_authors_protocol():
     assert train.eval_protocols("hac", "hrl2e/AntMazeHRL2E-v0", "hrl2e") == ("hrl2e",)
     assert train.eval_protocols("hrl2e", "hrl2e/AntMaze-v0", "hrl2e") == ("hrl2e",)
     assert train.eval_protocols("hiro", "hrl2e/AntCorridor-v0", "hrl2e") == ("hrl2e",)
+
+
+def test_the_corridor_evaluates_10_episodes_every_1e4_steps():
+    argv = train.zoo_argv(["--algo", "hiro", "--env", "AntCorridor"])
+    assert _option(argv, "--eval-freq") == ["10000"] and _option(argv, "--eval-episodes") == ["10"]
