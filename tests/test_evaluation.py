@@ -103,3 +103,29 @@ def test_authors_replan_needs_an_hrl2e_policy():
 
     with pytest.raises(ValueError, match="'authors-replan' protocol needs an HRL2E or HIRO agent"):
         evaluate_success(Flat(), SuccessAtStepThree(), n_episodes=1, protocol="authors-replan")
+
+
+@pytest.mark.parametrize("protocol", ["hrl2e", "hiro", "authors-replan"])
+def test_batched_evaluation_plays_the_same_episodes_as_one_at_a_time(protocol):
+    from sb3_hrl2e.common.evaluation import evaluate_success_batched
+
+    model = HRL2E(PointEnv(), n_low_level_policies=2, learning_starts=50, policy_kwargs=dict(net_arch=[16]), seed=0, device="cpu")
+    model.learn(300)
+    one = evaluate_success(model, PointEnv(target=(1.0, 0.0)), n_episodes=6, seed=3, protocol=protocol)
+    batched = evaluate_success_batched(model, [PointEnv(target=(1.0, 0.0)) for _ in range(6)], seed=3, protocol=protocol)
+    assert batched.lengths == one.lengths and batched.successes == one.successes
+    np.testing.assert_allclose(batched.returns, one.returns, rtol=1e-5)  # float32 batches may round differently
+    np.testing.assert_allclose(batched.closest_distances, one.closest_distances, rtol=1e-5)
+
+
+def test_closest_distance_is_the_minimum_over_the_episode_reset_included():
+    env = make_evaluation_env("AntMaze", "hrl2e", max_episode_steps=5)
+
+    class Still:
+        def predict(self, obs, state=None, episode_start=None, deterministic=True):
+            return np.zeros((1, 8), np.float32), state
+
+    result = evaluate_success(Still(), env, n_episodes=2, seed=0)
+    assert len(result.closest_distances) == 2
+    assert all(15.5 < d <= 16.2 for d in result.closest_distances)  # (0, 0) +- reset noise, target (0, 16)
+    assert result.mean_closest_distance == pytest.approx(np.mean(result.closest_distances))

@@ -10,13 +10,13 @@ per protocol, the zoo's ``evaluations.npz`` fields plus the closest distance to 
 from __future__ import annotations
 
 import os
-from typing import Optional
+from typing import Optional, Sequence, Union
 
 import gymnasium as gym
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 
-from sb3_hrl2e.common.evaluation import EvaluationResult, evaluate_success, get_protocol
+from sb3_hrl2e.common.evaluation import EvaluationResult, evaluate_success, evaluate_success_batched, get_protocol
 
 
 def evaluations_file(protocol: str, primary: bool) -> str:
@@ -56,7 +56,9 @@ class ProtocolEvalCallback(BaseCallback):
     return improves (as SB3's ``EvalCallback``).
 
     :param envs: protocol name -> the (non-vectorized) env that protocol evaluates on
-        (:func:`~sb3_hrl2e.common.evaluation.make_evaluation_env`)
+        (:func:`~sb3_hrl2e.common.evaluation.make_evaluation_env`), or a list of
+        ``n_eval_episodes`` such envs: their episodes are then played together, one batched
+        ``predict`` per step (:func:`~sb3_hrl2e.common.evaluation.evaluate_success_batched`)
     :param n_eval_episodes: episodes per protocol and evaluation (seeds ``seed, seed + 1, ...``)
     :param eval_freq: evaluate every this many calls (environment steps)
     :param log_path: folder of the ``.npz`` files (None: none written)
@@ -67,7 +69,7 @@ class ProtocolEvalCallback(BaseCallback):
 
     def __init__(
         self,
-        envs: dict[str, gym.Env],
+        envs: dict[str, Union[gym.Env, Sequence[gym.Env]]],
         n_eval_episodes: int = 20,
         eval_freq: int = 10_000,
         log_path: Optional[str] = None,
@@ -78,8 +80,10 @@ class ProtocolEvalCallback(BaseCallback):
         super().__init__(verbose)
         if not envs:
             raise ValueError("ProtocolEvalCallback needs at least one protocol in envs")
-        for name in envs:
+        for name, env in envs.items():
             get_protocol(name)
+            if isinstance(env, (list, tuple)) and len(env) != n_eval_episodes:
+                raise ValueError(f"{name!r}: {len(env)} envs for {n_eval_episodes} episodes (give one env, or one per episode)")
         self.envs = dict(envs)
         self.primary = next(iter(self.envs))
         self.n_eval_episodes = n_eval_episodes
@@ -95,7 +99,10 @@ class ProtocolEvalCallback(BaseCallback):
         if self.n_calls % self.eval_freq != 0 or self.num_timesteps < getattr(self.model, "learning_starts", 0):
             return True
         for name, env in self.envs.items():
-            result = evaluate_success(self.model, env, self.n_eval_episodes, self.seed, protocol=name)
+            if isinstance(env, (list, tuple)):
+                result = evaluate_success_batched(self.model, env, self.seed, protocol=name)
+            else:
+                result = evaluate_success(self.model, env, self.n_eval_episodes, self.seed, protocol=name)
             self.history[name].append((self.num_timesteps, result))
             self._record(name, result)
             if self.log_path is not None:

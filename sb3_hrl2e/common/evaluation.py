@@ -15,7 +15,7 @@ Three protocols, which give different numbers for the same agent:
 
 from __future__ import annotations
 
-from typing import Any, NamedTuple, Optional
+from typing import Any, NamedTuple, Optional, Sequence
 
 import gymnasium as gym
 import numpy as np
@@ -146,3 +146,41 @@ def evaluate_success(
     return EvaluationResult(
         float(np.mean(successes)), float(np.mean(returns)), successes, returns, lengths, protocol, closest
     )
+
+
+def evaluate_success_batched(
+    model: Any,
+    envs: Sequence[gym.Env],
+    seed: int = 0,
+    deterministic: bool = True,
+    protocol: str = DEFAULT_PROTOCOL,
+) -> EvaluationResult:
+    """:func:`evaluate_success` with one episode on each of ``envs`` (seeds ``seed, seed + 1, ...``)
+    played together: one batched ``predict`` per step for all of them (the hierarchy state has a
+    row per episode), each env stepped until its own episode ends. Same episodes and scores as
+    :func:`evaluate_success` with ``n_episodes=len(envs)``, for a fraction of the policy's cost.
+
+    :param envs: independent (non-vectorized) envs, all built for ``protocol``
+    """
+    spec = get_protocol(protocol)
+    n = len(envs)
+    resets = [env.reset(seed=seed + i) for i, env in enumerate(envs)]
+    obs = np.stack([o for o, _ in resets])
+    closest = [float(info.get("distance", np.nan)) for _, info in resets]
+    returns, lengths, successes = [0.0] * n, [0] * n, [False] * n
+    active, state, start = np.ones(n, dtype=bool), None, np.ones(n, dtype=bool)
+    while active.any():
+        if spec.replan:
+            actions = replan_predict(model, obs)
+        else:
+            actions, state = model.predict(obs, state=state, episode_start=start, deterministic=deterministic)
+        start = np.zeros(n, dtype=bool)
+        for i in np.flatnonzero(active):
+            obs[i], reward, terminated, truncated, info = envs[i].step(actions[i])
+            returns[i] += float(reward)
+            lengths[i] += 1
+            successes[i] = bool(info.get("is_success", False))
+            closest[i] = float(np.fmin(closest[i], info.get("distance", np.nan)))
+            if terminated or truncated or (successes[i] and spec.success_at == "any"):
+                active[i] = False
+    return EvaluationResult(float(np.mean(successes)), float(np.mean(returns)), successes, returns, lengths, protocol, closest)

@@ -65,7 +65,7 @@ class ContinuingExperimentManager(ExperimentManager):
             return ResumableCheckpointCallback(callback.save_freq, callback.save_path, callback.name_prefix, verbose=callback.verbose)
         if type(callback) is EvalCallback:
             return ProtocolEvalCallback(
-                self._evaluation_envs(callback.eval_env),
+                self._evaluation_envs(callback.eval_env, callback.n_eval_episodes),
                 n_eval_episodes=callback.n_eval_episodes,
                 eval_freq=callback.eval_freq,
                 log_path=self.save_path,
@@ -74,16 +74,20 @@ class ContinuingExperimentManager(ExperimentManager):
             )
         return callback
 
-    def _evaluation_envs(self, zoo_eval_env) -> dict:
-        """Protocol name -> env: the zoo's single evaluation env for the primary protocol, one of
+    def _evaluation_envs(self, zoo_eval_env, n_episodes: int) -> dict:
+        """Protocol name -> ``n_episodes`` envs, whose episodes are played together: the zoo's own
+        evaluation env (``create_envs(..., eval_env=True)``) for the primary protocol,
         ``make_evaluation_env`` for each other protocol."""
         from sb3_hrl2e.common.evaluation import make_evaluation_env
 
         if not isinstance(zoo_eval_env, DummyVecEnv) or zoo_eval_env.num_envs != 1:
             raise ValueError(f"the periodic evaluation needs --n-eval-envs 1 (a DummyVecEnv of one env), got {zoo_eval_env!r}")
         primary, *others = self.eval_protocols
-        extra = {name: make_evaluation_env(self.env_name.gym_id, name, **self.eval_env_overrides) for name in others}
-        return {primary: zoo_eval_env.envs[0], **extra}
+        more = self.create_envs(n_episodes - 1, eval_env=True).envs if n_episodes > 1 else []
+        envs = {primary: [zoo_eval_env.envs[0], *more]}
+        for name in others:
+            envs[name] = [make_evaluation_env(self.env_name.gym_id, name, **self.eval_env_overrides) for _ in range(n_episodes)]
+        return envs
 
     def learn(self, model: BaseAlgorithm) -> None:
         if not self.continue_training:
