@@ -60,3 +60,19 @@ def test_a_continued_run_is_joined_to_the_run_it_continues(tmp_path):
     steps, rates = load_success_curves(tmp_path, "hrl2e", "hrl2e/AntMazeHRL2E-v0")
     assert rates.shape == (1, 5) and list(steps) == [10_000, 20_000, 30_000, 40_000, 50_000]
     np.testing.assert_allclose(rates[0], [0.0, 0.0, 0.25, 0.75, 1.0])
+
+
+def test_protocol_picks_the_evaluations_file(tmp_path):
+    run = _zoo_run(tmp_path, "hrl2e", 1, 10_000, [0.0, 0.25, 0.5])
+    timesteps = np.array([10_000, 20_000, 30_000])
+    successes = np.array([[True] * 4, [True] * 4, [True] * 4])
+    np.savez(run / "evaluations_authors-replan.npz", timesteps=timesteps, results=-np.ones((3, 4)), successes=successes,
+             protocol=np.array("authors-replan"))
+    _, replan = load_success_curves(tmp_path, "hrl2e", "hrl2e/AntMazeHRL2E-v0", protocol="authors-replan")
+    np.testing.assert_allclose(replan[0], [1.0, 1.0, 1.0])
+    _, primary = load_success_curves(tmp_path, "hrl2e", "hrl2e/AntMazeHRL2E-v0")
+    np.testing.assert_allclose(primary[0], [0.0, 0.25, 0.5])
+    with pytest.raises(FileNotFoundError, match="'hiro' protocol"):
+        load_success_curves(tmp_path, "hrl2e", "hrl2e/AntMazeHRL2E-v0", protocol="hiro")  # the primary file names none
+    fig = plot_success(tmp_path, "hrl2e/AntMazeHRL2E-v0", ["hrl2e"], tmp_path / "fig", protocol="authors-replan")
+    assert "authors-replan" in fig.axes[0].get_ylabel()
