@@ -2,7 +2,6 @@
 
 import numpy as np
 import pytest
-import yaml
 
 from sb3_hrl2e import HRL2E, train, zoo
 

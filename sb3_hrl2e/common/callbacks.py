@@ -96,8 +96,17 @@ class ProtocolEvalCallback(BaseCallback):
         self.history: dict[str, list[tuple[int, EvaluationResult]]] = {name: [] for name in self.envs}
 
     def _on_step(self) -> bool:
-        if self.n_calls % self.eval_freq != 0 or self.num_timesteps < getattr(self.model, "learning_starts", 0):
-            return True
+        if self.n_calls % self.eval_freq == 0 and self.num_timesteps >= getattr(self.model, "learning_starts", 0):
+            self.evaluate()
+        return True
+
+    @property
+    def evaluations(self) -> list[tuple[int, EvaluationResult]]:
+        """``(step, result)`` of every evaluation so far under the primary protocol."""
+        return self.history[self.primary]
+
+    def evaluate(self) -> None:
+        """Evaluate now under every protocol, log, write the files and save the best model."""
         for name, env in self.envs.items():
             if isinstance(env, (list, tuple)):
                 result = evaluate_success_batched(self.model, env, self.seed, protocol=name)
@@ -114,7 +123,6 @@ class ProtocolEvalCallback(BaseCallback):
             if self.best_model_save_path is not None:
                 self.model.save(os.path.join(self.best_model_save_path, "best_model"))
         self.logger.dump(self.num_timesteps)
-        return True
 
     def _record(self, name: str, result: EvaluationResult) -> None:
         self.logger.record(f"eval/{name}/success_rate", result.success_rate)
@@ -130,11 +138,31 @@ class ProtocolEvalCallback(BaseCallback):
                 f"mean return {result.mean_return:.1f}, closest distance {result.mean_closest_distance:.2f}"
             )
 
-    def _write(self, name: str) -> None:
-        os.makedirs(self.log_path, exist_ok=True)
+    def save_evaluations(self, folder: str) -> None:
+        """Write every protocol's evaluations so far into ``folder`` (e.g. a checkpoint's)."""
+        for name in self.history:
+            self._write(name, folder)
+
+    def load_evaluations(self, folder: str) -> None:
+        """Take the evaluations of ``folder`` (written by :meth:`save_evaluations`) as if this callback
+        had made them, and write them to its log: its next evaluation goes on from them, and
+        ``best_model.zip`` is replaced only by a model better than the best of them."""
+        for name in self.history:
+            path = os.path.join(folder, evaluations_file(name, name == self.primary))
+            if os.path.isfile(path):
+                with np.load(path) as data:
+                    self.history[name] = [(int(step), _result(data, i, name)) for i, step in enumerate(data["timesteps"])]
+                if self.log_path is not None:
+                    self._write(name)
+        if self.evaluations:
+            self.best_mean_reward = max(result.mean_return for _, result in self.evaluations)
+
+    def _write(self, name: str, folder: Optional[str] = None) -> None:
+        folder = folder or self.log_path
+        os.makedirs(folder, exist_ok=True)
         history = self.history[name]
         np.savez(
-            os.path.join(self.log_path, evaluations_file(name, name == self.primary)),
+            os.path.join(folder, evaluations_file(name, name == self.primary)),
             timesteps=np.array([step for step, _ in history]),
             results=np.array([r.returns for _, r in history]),
             ep_lengths=np.array([r.lengths for _, r in history]),
@@ -142,3 +170,11 @@ class ProtocolEvalCallback(BaseCallback):
             closest_distances=np.array([r.closest_distances for _, r in history]),
             protocol=np.array(name),
         )
+
+
+def _result(data: dict, i: int, protocol: str) -> EvaluationResult:
+    """Evaluation ``i`` of an evaluations ``.npz`` as an :class:`EvaluationResult`."""
+    returns, lengths = [float(r) for r in data["results"][i]], [int(n) for n in data["ep_lengths"][i]]
+    successes = [bool(x) for x in data["successes"][i]] if "successes" in data else [False] * len(returns)
+    closest = [float(d) for d in data["closest_distances"][i]] if "closest_distances" in data else [float("nan")] * len(returns)
+    return EvaluationResult(float(np.mean(successes)), float(np.mean(returns)), successes, returns, lengths, protocol, closest)

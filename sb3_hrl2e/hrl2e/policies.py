@@ -430,7 +430,6 @@ class HRL2EPolicy(BasePolicy):
         """
         obs = obs.float()
         n, device = obs.shape[0], obs.device
-        k = self.n_low_level_policies
         s = obs[:, : self.state_dim]
         position = s[:, self.goal_indices]
         if state is None:

@@ -3,11 +3,11 @@ each evaluation to Ray Tune and checkpointing into it.
 
 Every ``checkpoint_freq`` steps the trial reports a Tune checkpoint holding the model
 (``rl_model_<n>_steps.zip``), its replay buffers (``replay_buffer.pkl``), the evaluations so far
-(``evaluations.npz``) and ``progress.json`` (steps done, steps in all). A trial that Tune restarts
+(``evaluations.npz`` and any ``evaluations_<protocol>.npz``) and ``progress.json`` (steps done, steps in all). A trial that Tune restarts
 (after a crash, or on ``sb3-hrl2e sweep --resume``) continues from its latest checkpoint with the
 zoo's ``-i``: in the same run folder, with the buffers and the step count of the checkpoint, for the
-steps left, and with the checkpoint's evaluations loaded into the zoo's ``EvalCallback`` so that the
-run's ``evaluations.npz`` goes on where the checkpoint was (later evaluations of the lost attempt are
+steps left, and with the checkpoint's evaluations loaded into the run's ``ProtocolEvalCallback`` so
+that the run's evaluations files go on where the checkpoint was (later evaluations of the lost attempt are
 evaluated again, not kept twice).
 """
 
@@ -17,16 +17,15 @@ import functools
 import json
 import math
 import os
-import shutil
 import tempfile
 from pathlib import Path
 from typing import Any, Optional
 
-import numpy as np
 from ray import tune
-from stable_baselines3.common.callbacks import BaseCallback, EvalCallback
+from stable_baselines3.common.callbacks import BaseCallback
 
 from sb3_hrl2e import train
+from sb3_hrl2e.common.callbacks import ProtocolEvalCallback
 from sb3_hrl2e.common.resume import ContinuingExperimentManager
 from sb3_hrl2e.sweep.grid import run_id, trial_argv
 
@@ -51,8 +50,8 @@ def run_trial(config: dict[str, Any]) -> None:
         done, total = progress["num_timesteps"], progress["total_timesteps"]
         print(f"continuing from the checkpoint at {done} of {total} steps")
         argv = [*trial_argv(config), "-i", os.path.join(folder, checkpoint_name(done)), "-n", str(total - done)]
-        evaluations = os.path.join(folder, EVALUATIONS)
-        train.main(argv, functools.partial(manager, evaluations=evaluations if os.path.isfile(evaluations) else None))
+        evaluations = folder if os.path.isfile(os.path.join(folder, EVALUATIONS)) else None
+        train.main(argv, functools.partial(manager, evaluations=evaluations))
 
 
 def checkpoint_name(num_timesteps: int) -> str:
@@ -63,11 +62,12 @@ def checkpoint_name(num_timesteps: int) -> str:
 class TrialExperimentManager(ContinuingExperimentManager):
     """The zoo's experiment of one trial: in the run folder the sweep gave the trial
     (``<env name>_<run_id>``) instead of the next free one, with a :class:`TuneReportCallback`
-    after the zoo's ``EvalCallback``.
+    after the evaluation callback (:class:`~sb3_hrl2e.common.callbacks.ProtocolEvalCallback`).
 
     :param run_id: the zoo run id of the trial's folder
     :param checkpoint_freq: steps between Tune checkpoints
-    :param evaluations: an ``evaluations.npz`` to continue (the checkpoint's, when continuing one)
+    :param evaluations: a folder with the evaluations files to continue (the checkpoint's, when
+        continuing one)
     """
 
     def __init__(self, *args: Any, run_id: int, checkpoint_freq: int, evaluations: Optional[str] = None, **kwargs: Any):
@@ -79,9 +79,9 @@ class TrialExperimentManager(ContinuingExperimentManager):
 
     def create_callbacks(self) -> None:
         super().create_callbacks()
-        eval_callback = next((c for c in self.callbacks if isinstance(c, EvalCallback)), None)
+        eval_callback = next((c for c in self.callbacks if isinstance(c, ProtocolEvalCallback)), None)
         if eval_callback is not None and self.evaluations:
-            load_evaluations(eval_callback, self.evaluations)
+            eval_callback.load_evaluations(self.evaluations)
         self.tune_callback = TuneReportCallback(eval_callback, self.checkpoint_freq)
         self.callbacks.append(self.tune_callback)
 
@@ -90,40 +90,17 @@ class TrialExperimentManager(ContinuingExperimentManager):
         self.tune_callback.finish()
 
 
-def save_evaluations(eval_callback: EvalCallback, path: str) -> None:
-    """Write the evaluations ``eval_callback`` holds as its own ``evaluations.npz`` does."""
-    successes = {"successes": eval_callback.evaluations_successes} if eval_callback.evaluations_successes else {}
-    np.savez(path, timesteps=eval_callback.evaluations_timesteps, results=eval_callback.evaluations_results,
-             ep_lengths=eval_callback.evaluations_length, **successes)
-
-
-def load_evaluations(eval_callback: EvalCallback, path: str) -> None:
-    """Put the evaluations of an ``evaluations.npz`` into ``eval_callback``, as if it had made them,
-    and into its log (the run's ``evaluations.npz``, which may hold later ones of a lost attempt):
-    its next evaluation writes them back with the new one, and ``best_model.zip`` is replaced only by
-    a model better than the best of them."""
-    shutil.copyfile(path, eval_callback.log_path + ".npz")
-    with np.load(path) as data:
-        eval_callback.evaluations_timesteps = data["timesteps"].tolist()
-        eval_callback.evaluations_results = data["results"].tolist()
-        eval_callback.evaluations_length = data["ep_lengths"].tolist()
-        if "successes" in data:
-            eval_callback.evaluations_successes = data["successes"].tolist()
-    if eval_callback.evaluations_results:
-        eval_callback.best_mean_reward = max(float(np.mean(r)) for r in eval_callback.evaluations_results)
-
-
 class TuneReportCallback(BaseCallback):
-    """Reports to Tune after each evaluation of the zoo's ``EvalCallback`` (which must come before
-    it in the callback list) and every ``checkpoint_freq`` steps with a checkpoint (see the module's
+    """Reports to Tune after each evaluation of the run's ``ProtocolEvalCallback`` (which must come
+    before it in the callback list) and every ``checkpoint_freq`` steps with a checkpoint (see the module's
     docstring); the metrics are the latest evaluation's: ``success_rate``, ``mean_return``,
     ``best_success_rate`` (over all evaluations so far) at ``timesteps_total`` env steps.
 
-    :param eval_callback: the zoo's ``EvalCallback``, or ``None`` when the run does not evaluate
+    :param eval_callback: the run's ``ProtocolEvalCallback``, or ``None`` when the run does not evaluate
     :param checkpoint_freq: steps between checkpoints (at multiples of it, never at the last step)
     """
 
-    def __init__(self, eval_callback: Optional[EvalCallback], checkpoint_freq: int):
+    def __init__(self, eval_callback: Optional[ProtocolEvalCallback], checkpoint_freq: int):
         super().__init__()
         self.eval_callback = eval_callback
         self.checkpoint_freq = checkpoint_freq
@@ -134,7 +111,7 @@ class TuneReportCallback(BaseCallback):
         self.last_checkpoint = self.num_timesteps // self.checkpoint_freq
 
     def _n_evaluations(self) -> int:
-        return len(self.eval_callback.evaluations_timesteps) if self.eval_callback is not None else 0
+        return len(self.eval_callback.evaluations) if self.eval_callback is not None else 0
 
     def _on_step(self) -> bool:
         checkpoint_due = self.num_timesteps // self.checkpoint_freq > self.last_checkpoint
@@ -152,9 +129,8 @@ class TuneReportCallback(BaseCallback):
         if self.num_timesteps < self.total_timesteps:
             raise RuntimeError(f"training stopped at step {self.num_timesteps} of {self.total_timesteps}")
         ev = self.eval_callback
-        if ev is not None and (not ev.evaluations_timesteps or ev.evaluations_timesteps[-1] != self.num_timesteps):
-            ev.n_calls = ev.eval_freq  # the EvalCallback evaluates when its call count is a multiple of eval_freq
-            ev._on_step()
+        if ev is not None and (not ev.evaluations or ev.evaluations[-1][0] != self.num_timesteps):
+            ev.evaluate()
         if self._n_evaluations() > self.n_reported:
             self._report()
 
@@ -163,10 +139,9 @@ class TuneReportCallback(BaseCallback):
         metrics = {"timesteps_total": self.num_timesteps, "success_rate": math.nan, "mean_return": math.nan,
                    "best_success_rate": math.nan}
         ev = self.eval_callback
-        if ev is not None and ev.evaluations_results:
-            metrics["mean_return"] = float(np.mean(ev.evaluations_results[-1]))
-        if ev is not None and ev.evaluations_successes:
-            rates = [float(np.mean(s)) for s in ev.evaluations_successes]
+        if ev is not None and ev.evaluations:
+            metrics["mean_return"] = ev.evaluations[-1][1].mean_return
+            rates = [result.success_rate for _, result in ev.evaluations]
             metrics["success_rate"], metrics["best_success_rate"] = rates[-1], max(rates)
         return metrics
 
@@ -178,7 +153,7 @@ class TuneReportCallback(BaseCallback):
             self.model.save(os.path.join(folder, checkpoint_name(self.num_timesteps)))
             self.model.save_replay_buffer(os.path.join(folder, REPLAY_BUFFER))
             if self._n_evaluations():
-                save_evaluations(self.eval_callback, os.path.join(folder, EVALUATIONS))
+                self.eval_callback.save_evaluations(folder)
             progress = {"num_timesteps": self.num_timesteps, "total_timesteps": self.total_timesteps}
             Path(folder, PROGRESS).write_text(json.dumps(progress))
             tune.report(self.metrics(), checkpoint=tune.Checkpoint.from_directory(folder))
