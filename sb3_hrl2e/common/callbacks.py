@@ -92,7 +92,6 @@ class ProtocolEvalCallback(BaseCallback):
         self.best_model_save_path = best_model_save_path
         self.seed = seed
         self.best_mean_reward = -np.inf
-        self.last_mean_reward = -np.inf
         self.history: dict[str, list[tuple[int, EvaluationResult]]] = {name: [] for name in self.envs}
 
     def _on_step(self) -> bool:
@@ -117,7 +116,6 @@ class ProtocolEvalCallback(BaseCallback):
             if self.log_path is not None:
                 self._write(name)
         primary = self.history[self.primary][-1][1]
-        self.last_mean_reward = primary.mean_return
         if primary.mean_return > self.best_mean_reward:
             self.best_mean_reward = primary.mean_return
             if self.best_model_save_path is not None:

@@ -54,11 +54,15 @@ def sample_candidate_goals(
     """
     if n_candidates < 2:
         raise ValueError(f"n_candidates must be >= 2 (original goal + achieved displacement), got {n_candidates}")
-    n_samples = n_candidates - 2
     mean = achieved.unsqueeze(1)  # (B, 1, G)
-    samples = mean + 0.5 * bound * th.randn(goals.shape[0], n_samples, goals.shape[1], device=goals.device)
-    candidates = th.cat([goals.unsqueeze(1), mean, samples], dim=1)
+    candidates = th.cat([goals.unsqueeze(1), mean, _gaussian_samples(mean, bound, n_candidates - 2)], dim=1)
     return th.maximum(th.minimum(candidates, bound), -bound)
+
+
+def _gaussian_samples(mean: th.Tensor, bound: th.Tensor, n: int) -> th.Tensor:
+    """``n`` samples of ``N(mean, (0.5 * bound)^2)`` per row, clipped to the goal range: mean (B, 1, G) -> (B, n, G)."""
+    samples = mean + 0.5 * bound * th.randn(mean.shape[0], n, mean.shape[2], device=mean.device)
+    return th.maximum(th.minimum(samples, bound), -bound)
 
 
 def off_policy_correction(
@@ -146,8 +150,7 @@ def authors_off_policy_correction(
     positions = states[..., goal_indices]  # (B, c + 1, G)
     final_positions = positions[th.arange(batch, device=states.device), mask.sum(dim=1)]
     mean = (final_positions - positions[0, 0]).unsqueeze(1)  # (B, 1, G): end_i - start_0, never clipped
-    samples = mean + 0.5 * bound * th.randn(batch, n_candidates - 2, goals.shape[1], device=goals.device)
-    samples = th.maximum(th.minimum(samples, bound), -bound)
+    samples = _gaussian_samples(mean, bound, n_candidates - 2)
     candidates = th.cat([samples, mean, goals.unsqueeze(1)], dim=1)  # their order: samples, mean, goal
     errors = _action_errors(actor, states[:1, :c], positions[:1, :c], candidates, actions, mask & mask[:1])
     best = errors.argmin(dim=1)  # first minimum, as their argmax of -mse

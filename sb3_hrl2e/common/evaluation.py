@@ -120,32 +120,10 @@ def evaluate_success(
         (and an ``HRL2EPolicy`` for ``"authors-replan"``)
     :param env: a (non-vectorized) gymnasium env with the model's observation space
     """
-    spec = get_protocol(protocol)
-    successes, returns, lengths, closest = [], [], [], []
-    for episode in range(n_episodes):
-        obs, info = env.reset(seed=seed + episode)
-        state, start, total, length, success = None, np.ones(1, dtype=bool), 0.0, 0, False
-        nearest = float(info.get("distance", np.nan))
-        while True:
-            if spec.replan:
-                action = replan_predict(model, obs[None])
-            else:
-                action, state = model.predict(obs[None], state=state, episode_start=start, deterministic=deterministic)
-            start = np.zeros(1, dtype=bool)
-            obs, reward, terminated, truncated, info = env.step(action[0])
-            total += float(reward)
-            length += 1
-            success = bool(info.get("is_success", False))
-            nearest = float(np.fmin(nearest, info.get("distance", np.nan)))
-            if terminated or truncated or (success and spec.success_at == "any"):
-                break
-        successes.append(success)
-        returns.append(total)
-        lengths.append(length)
-        closest.append(nearest)
-    return EvaluationResult(
-        float(np.mean(successes)), float(np.mean(returns)), successes, returns, lengths, protocol, closest
-    )
+    results = [evaluate_success_batched(model, [env], seed + episode, deterministic, protocol) for episode in range(n_episodes)]
+    successes, returns, lengths, closest = ([value for r in results for value in getattr(r, field)]
+                                            for field in ("successes", "returns", "lengths", "closest_distances"))
+    return EvaluationResult(float(np.mean(successes)), float(np.mean(returns)), successes, returns, lengths, protocol, closest)
 
 
 def evaluate_success_batched(
@@ -155,9 +133,10 @@ def evaluate_success_batched(
     deterministic: bool = True,
     protocol: str = DEFAULT_PROTOCOL,
 ) -> EvaluationResult:
-    """:func:`evaluate_success` with one episode on each of ``envs`` (seeds ``seed, seed + 1, ...``)
-    played together: one batched ``predict`` per step for all of them (the hierarchy state has a
-    row per episode), each env stepped until its own episode ends. Same episodes and scores as
+    """One episode on each of ``envs`` (seeds ``seed, seed + 1, ...``) played together: one batched
+    ``predict`` per step for all of them (the hierarchy state has a row per episode), each env
+    stepped until its own episode ends, scored under ``protocol`` as :func:`evaluate_success` says
+    (which plays its episodes through this function one at a time). Same episodes and scores as
     :func:`evaluate_success` with ``n_episodes=len(envs)``, for a fraction of the policy's cost.
 
     :param envs: independent (non-vectorized) envs, all built for ``protocol``
