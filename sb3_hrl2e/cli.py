@@ -20,7 +20,6 @@ import sys
 from pathlib import Path
 from typing import Optional, Sequence
 
-import yaml
 
 def _infer_algo(path: Path) -> str:
     """The algorithm of a model in the zoo's layout ``<folder>/<algo>/<env>_<run>/<file>.zip``."""
@@ -34,10 +33,11 @@ def _infer_algo(path: Path) -> str:
 
 def _infer_env(path: Path) -> str:
     """The env id in the zoo's ``args.yml`` next to a model (``<run>/<env name>/args.yml``)."""
+    from sb3_hrl2e.zoo import read_run_file
+
     for args_path in sorted(path.resolve().parent.glob("*/args.yml")):
-        with open(args_path) as f:
-            loaded = yaml.load(f, Loader=yaml.UnsafeLoader)
-        if loaded and loaded.get("env"):
+        loaded = read_run_file(args_path)
+        if loaded.get("env"):
             return str(loaded["env"])
     raise ValueError(f"no zoo args.yml next to {path} names the env: pass --env (e.g. hrl2e/AntMaze-v0)")
 
@@ -76,20 +76,30 @@ def _model_from_args(args: argparse.Namespace) -> tuple[Path, Optional[str], Opt
     return latest_model(args.folder, args.algo, args.env, args.exp_id, args.load_best), args.algo, args.env
 
 
-def load_model(path: str | os.PathLike, algo: Optional[str] = None):
-    """``(algo, model)`` of a saved ``.zip``; ``algo`` defaults to the one in its zoo folder path."""
+SAFE_HELP = ("load the agent without unpickling anything from it (the default: these commands need only its weights, "
+             "spaces and settings, which safe loading restores exactly); --no-safe: SB3's load, for files you trust "
+             "that safe loading refuses (a custom schedule or policy class)")
+
+
+def load_model(path: str | os.PathLike, algo: Optional[str] = None, safe: bool = True):
+    """``(algo, model)`` of a saved ``.zip``; ``algo`` defaults to the one in its zoo folder path.
+
+    :param safe: ``load(..., safe=True)``, which runs no code from the file (the default of every
+        command: who wrote a file cannot be told from where it lies, and evaluating, watching or
+        drawing an agent loses nothing by it)
+    """
     from sb3_hrl2e import zoo
 
     path = Path(path)
     if not path.is_file():
         raise ValueError(f"no model file {path}")
     algo = algo or _infer_algo(path)
-    return algo, zoo.check_algo(algo).load(path, device="cpu")
+    return algo, zoo.check_algo(algo).load(path, device="cpu", safe=safe)
 
 
 def evaluate(path: str | os.PathLike, algo: Optional[str] = None, env: Optional[str] = None, n_episodes: int = 20,
              seed: int = 10_000, max_episode_steps: Optional[int] = None, json_path: Optional[str] = None,
-             protocol: str = "hrl2e") -> dict:
+             protocol: str = "hrl2e", safe: bool = True) -> dict:
     """Deterministic success rate and return over ``n_episodes`` under an evaluation ``protocol``
     (:data:`sb3_hrl2e.common.evaluation.PROTOCOLS`; ``max_episode_steps`` overrides its horizon);
     printed, written as JSON (default: ``<model>.evaluation.json``), and returned as a dict."""
@@ -98,7 +108,7 @@ def evaluate(path: str | os.PathLike, algo: Optional[str] = None, env: Optional[
     get_protocol(protocol)
 
     path = Path(path)
-    algo, model = load_model(path, algo)
+    algo, model = load_model(path, algo, safe)
     env = env or _infer_env(path)
     eval_env = make_evaluation_env(env, protocol, **({"max_episode_steps": max_episode_steps} if max_episode_steps else {}))
     horizon = eval_env.spec.max_episode_steps if eval_env.spec else None
@@ -118,14 +128,14 @@ def evaluate(path: str | os.PathLike, algo: Optional[str] = None, env: Optional[
 
 
 def video(path: str | os.PathLike, out: str, algo: Optional[str] = None, env: Optional[str] = None,
-          n_steps: int = 500, seed: int = 0, fps: int = 30) -> int:
+          n_steps: int = 500, seed: int = 0, fps: int = 30, safe: bool = True) -> int:
     """Record one deterministic episode of a saved model with the target and subgoal markers;
     returns the number of frames the written file holds."""
     os.environ.setdefault("MUJOCO_GL", "egl")
     from sb3_hrl2e.video import count_frames, record_episode
 
     path = Path(path)
-    algo, model = load_model(path, algo)
+    algo, model = load_model(path, algo, safe)
     env = env or _infer_env(path)
     from sb3_hrl2e.common.evaluation import make_evaluation_env
 
@@ -155,7 +165,7 @@ def checkpoint_in(run: Path, step: Optional[int]) -> Path:
 
 def trajectories(path: str | os.PathLike, out: str, algo: Optional[str] = None, env: Optional[str] = None,
                  n_episodes: int = 10, seed: int = 10_000, protocol: str = "hrl2e", goals: bool = False,
-                 step: Optional[int] = None, max_episode_steps: Optional[int] = None) -> int:
+                 step: Optional[int] = None, max_episode_steps: Optional[int] = None, safe: bool = True) -> int:
     """Draw the torso paths of ``n_episodes`` deterministic episodes of a saved agent (a ``.zip``,
     or a zoo run folder with ``step`` picking a checkpoint) on the task's map: ``<out>.png`` and
     ``<out>.svg`` (``max_episode_steps`` overrides the protocol's horizon). Returns the number of paths drawn."""
@@ -165,7 +175,7 @@ def trajectories(path: str | os.PathLike, out: str, algo: Optional[str] = None, 
     path = Path(path)
     if path.is_dir():
         path = checkpoint_in(path, step)
-    algo, model = load_model(path, algo)
+    algo, model = load_model(path, algo, safe)
     env = env or _infer_env(path)
     eval_env = make_evaluation_env(env, protocol, **({"max_episode_steps": max_episode_steps} if max_episode_steps else {}))
     if not hasattr(eval_env.unwrapped, "maze_map"):
@@ -204,6 +214,7 @@ def build_parser() -> argparse.ArgumentParser:
                     "every step (the HRL2E authors' evaluate())")
     ev.add_argument("--max-episode-steps", type=int, default=0, help="override the protocol's horizon (0: the protocol's)")
     ev.add_argument("--json", help="where to write the result (default: <model>.evaluation.json)")
+    ev.add_argument("--safe", action=argparse.BooleanOptionalAction, default=True, help=SAFE_HELP)
 
     pl = sub.add_parser("plot", help="Fig. 3: success rate vs steps from the zoo's evaluations.npz")
     pl.add_argument("-f", "--folder", default="logs", help="the zoo's log folder")
@@ -229,6 +240,7 @@ def build_parser() -> argparse.ArgumentParser:
     vi.add_argument("-n", "--n-steps", type=int, default=500)
     vi.add_argument("--seed", type=int, default=0)
     vi.add_argument("--fps", type=int, default=30)
+    vi.add_argument("--safe", action=argparse.BooleanOptionalAction, default=True, help=SAFE_HELP)
 
     tr = sub.add_parser("trajectories", help="the torso paths of evaluation episodes on the task's top-down map (PNG, SVG)")
     tr.add_argument("model", nargs="?", help="a saved .zip or a zoo run folder (default: the run given by -f/--algo/--env/--exp-id)")
@@ -244,6 +256,7 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--protocol", default="hrl2e", choices=sorted(PROTOCOLS), help="how the agent acts and the episodes end")
     tr.add_argument("--max-episode-steps", type=int, default=0, help="override the protocol's horizon (0: the protocol's)")
     tr.add_argument("--goals", action="store_true", help="mark the high level's goals f(s) + g where they were issued")
+    tr.add_argument("--safe", action=argparse.BooleanOptionalAction, default=True, help=SAFE_HELP)
     return parser
 
 
@@ -260,7 +273,8 @@ def main(argv: Optional[Sequence[str]] = None) -> None:
     args = build_parser().parse_args(argv)
     try:
         if args.command == "evaluate":
-            evaluate(*_model_from_args(args), args.n_episodes, args.seed, args.max_episode_steps or None, args.json, args.protocol)
+            evaluate(*_model_from_args(args), args.n_episodes, args.seed, args.max_episode_steps or None, args.json, args.protocol,
+                     args.safe)
         elif args.command == "plot":
             import envs
             from sb3_hrl2e import zoo
@@ -272,13 +286,13 @@ def main(argv: Optional[Sequence[str]] = None) -> None:
                          args.protocol)
         elif args.command == "video":
             path, algo, env = _model_from_args(args)
-            video(path, args.out, algo, env, args.n_steps, args.seed, args.fps)
+            video(path, args.out, algo, env, args.n_steps, args.seed, args.fps, args.safe)
         elif args.command == "trajectories":
             path, algo, env = _model_from_args(args)
             if args.step is not None and path.suffix == ".zip":
                 path = path.parent  # the checkpoint of that zip's run folder
             trajectories(path, args.out, algo, env, args.n_episodes, args.seed, args.protocol, args.goals, args.step,
-                         args.max_episode_steps or None)
+                         args.max_episode_steps or None, args.safe)
     except (ValueError, FileNotFoundError) as error:
         raise SystemExit(f"error: {error}") from None
 

@@ -36,13 +36,12 @@ def _zoo_yaml(run: str | os.PathLike, name: str) -> dict[str, Any]:
 
     :raises FileNotFoundError: when the run has no such file
     """
-    import yaml
+    from sb3_hrl2e.zoo import read_run_file
 
     paths = sorted(Path(run).glob(f"*/{name}"))
     if not paths:
         raise FileNotFoundError(f"{run} has no <env>/{name}")
-    with open(paths[0]) as f:
-        return dict(yaml.load(f, Loader=yaml.UnsafeLoader) or {})
+    return read_run_file(paths[0])
 
 
 def learning_starts_of(run: str | os.PathLike) -> int:

@@ -21,7 +21,7 @@ overrides, --tensorboard-log, --save-freq, -optimize, ...). What this launcher a
   and HRL2E and HIRO are also scored under authors-replan (evaluations_authors-replan.npz);
 - no evaluation runs before learning_starts; each records the closest distance to the target;
 - with --save-replay-buffer, every --save-freq checkpoint also writes the replay buffers to
-  replay_buffer.pkl in the run folder, so -i <run>/rl_model_<n>_steps.zip continues a run that
+  replay_buffer.npz (pickle-free) in the run folder, so -i <run>/rl_model_<n>_steps.zip continues a run that
   was killed with its buffers (the zoo alone saves them only at the end);
 - -i <zip> continues the agent's step count (the zoo restarts it at 0, which would replay the
   random warm-up): -n is the number of steps added.

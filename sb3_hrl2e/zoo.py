@@ -49,6 +49,26 @@ ZOO_KEYS = frozenset(
 CONFIG_DIR_ENV = "SB3_HRL2E_ZOO_CONFIGS"
 
 
+class RunFileLoader(yaml.SafeLoader):
+    """YAML's safe loader (no Python objects built, no code run) that also reads the one Python tag
+    the zoo writes into a run's ``args.yml`` and ``config.yml``: an ``OrderedDict`` given as its
+    list of pairs, read as a dict. Any other Python tag is refused (``yaml.constructor.ConstructorError``)."""
+
+
+def _ordered_dict(loader: yaml.SafeLoader, node: yaml.Node) -> dict[str, Any]:
+    (pairs,) = loader.construct_sequence(node, deep=True)
+    return dict(pairs)
+
+
+RunFileLoader.add_constructor("tag:yaml.org,2002:python/object/apply:collections.OrderedDict", _ordered_dict)
+
+
+def read_run_file(path: str | Path) -> dict[str, Any]:
+    """A zoo run's ``args.yml`` or ``config.yml`` as a dict, read with :class:`RunFileLoader`."""
+    with open(path) as f:
+        return dict(yaml.load(f, Loader=RunFileLoader) or {})
+
+
 def config_dir() -> Path:
     """The folder of the zoo YAML files.
 
@@ -187,11 +207,24 @@ def check_values(algo: str, hyperparams: dict[str, Any], where: str = "") -> Non
         raise ValueError(prefix + str(error)) from None
 
 
-def register_algorithms() -> None:
+class SafeLoading:
+    """An algorithm as the zoo's ``enjoy``/``record_video`` see it, whose ``load`` is ``load(..., safe=True)``."""
+
+    def __init__(self, algorithm: type):
+        self.algorithm = algorithm
+
+    def load(self, *args: Any, **kwargs: Any) -> Any:
+        return self.algorithm.load(*args, safe=True, **kwargs)
+
+
+def register_algorithms(safe: bool = False) -> None:
     """Add :data:`ALGORITHMS` to ``rl_zoo3.ALGOS``, and point the zoo modules our launchers run
     (``rl_zoo3.utils``, ``train``, ``exp_manager``, ``enjoy``; ``record_video`` reads
     ``rl_zoo3.utils.ALGOS``) at a dict of only ours, so their ``--algo`` choices are ours.
-    Also registers their Optuna samplers (:mod:`sb3_hrl2e.hyperparams_opt`) for the zoo's ``-optimize``."""
+    Also registers their Optuna samplers (:mod:`sb3_hrl2e.hyperparams_opt`) for the zoo's ``-optimize``.
+
+    :param safe: ``enjoy`` and ``record_video`` load agents with ``safe=True`` (:class:`SafeLoading`)
+    """
     import rl_zoo3
     import rl_zoo3.enjoy
     import rl_zoo3.exp_manager
@@ -207,6 +240,10 @@ def register_algorithms() -> None:
     ours = dict(ALGORITHMS)
     for module in (rl_zoo3.utils, rl_zoo3.train, rl_zoo3.exp_manager, rl_zoo3.enjoy):
         module.ALGOS = ours
+    if safe:
+        loading = {name: SafeLoading(algorithm) for name, algorithm in ALGORITHMS.items()}
+        for module in (rl_zoo3.utils, rl_zoo3.enjoy):
+            module.ALGOS = loading
 
 
 def entry_for(config: dict[str, dict[str, Any]], env_id: str) -> dict[str, Any]:

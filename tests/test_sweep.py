@@ -51,7 +51,7 @@ def _run_dir(folder, algo, seed):
 def _final_model(run):
     algo = run.parent.name
     model = zoo.ALGORITHMS[algo].load(run / f"{ENV}.zip")
-    model.load_replay_buffer(run / "replay_buffer.pkl")
+    model.load_replay_buffer(run / "replay_buffer.npz")
     return model
 
 

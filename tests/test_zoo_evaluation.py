@@ -52,7 +52,7 @@ def test_checkpoints_keep_the_buffers_and_i_continues_the_step_count(tmp_path):
     assert (run / "rl_model_100_steps.zip").is_file()
     # as if the run had been killed after its checkpoint at 100 steps: the buffers of that checkpoint
     checkpoint = run / "rl_model_100_steps.zip"
-    (run / "replay_buffer.pkl").unlink()
+    (run / "replay_buffer.npz").unlink()
     callback_run = tmp_path / "callback"
     from sb3_hrl2e.common.resume import ResumableCheckpointCallback
 
@@ -61,17 +61,17 @@ def test_checkpoints_keep_the_buffers_and_i_continues_the_step_count(tmp_path):
                             gate_learning_starts=20, policy_kwargs=dict(net_arch=[16]))
     model.learn(150, callback=ResumableCheckpointCallback(100, str(callback_run)))
     saved = HRL2E.load(callback_run / "rl_model_100_steps.zip")
-    saved.load_replay_buffer(callback_run / "replay_buffer.pkl")
+    saved.load_replay_buffer(callback_run / "replay_buffer.npz")
     # SB3 calls callbacks between the env step and storing its transition: the checkpoint of step 100
     # holds the 99 stored transitions and the 9 finished segments
     assert saved.num_timesteps == 100
     assert saved.replay_buffer.size() == 99 and saved.high_level_replay_buffer.size() == 9
-    (callback_run / "replay_buffer.pkl").rename(run / "replay_buffer.pkl")
+    (callback_run / "replay_buffer.npz").rename(run / "replay_buffer.npz")
     # -i continues: the buffers are loaded next to the checkpoint and the count goes on from 100
     train.main([*common, "-n", "50", "-i", str(checkpoint)])
     resumed = HRL2E.load(logs / "hrl2e" / "hrl2e-AntMazeHRL2E-v0_2" / "hrl2e-AntMazeHRL2E-v0.zip")
     assert resumed.num_timesteps == 150
-    resumed.load_replay_buffer(logs / "hrl2e" / "hrl2e-AntMazeHRL2E-v0_2" / "replay_buffer.pkl")
+    resumed.load_replay_buffer(logs / "hrl2e" / "hrl2e-AntMazeHRL2E-v0_2" / "replay_buffer.npz")
     assert resumed.replay_buffer.size() == 149  # 99 loaded + 50 new
 
 

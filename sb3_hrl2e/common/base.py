@@ -87,7 +87,7 @@ def goal_spec(env: VecEnv) -> tuple[int, list[int], list[float]]:
     ``goal_indices`` and ``subgoal_bound`` (the HIRO tasks, as the zoo builds them)."""
     try:
         goal_space = env.get_attr("goal_space")[0]
-        return int(env.get_attr("state_dim")[0]), list(env.get_attr("goal_indices")[0]), list(goal_space.high)
+        return int(env.get_attr("state_dim")[0]), [int(i) for i in env.get_attr("goal_indices")[0]], [float(b) for b in goal_space.high]
     except AttributeError:
         pass
     try:

@@ -7,9 +7,11 @@ mid-save leaves the previous file as it was.
 What loading trusts: an agent ``.zip`` (SB3's format) holds the networks and optimizer states as
 ``.pth`` files, which SB3 reads with ``torch.load(..., weights_only=True)`` (no code runs), and a
 JSON ``data`` entry in which some values (the policy class, spaces, schedules) are cloudpickled:
-deserialising those runs code from the file. Replay buffers are pickles (as in SB3). So only load
-agents and buffers you trust; ``check_agent_zip`` rejects broken files and other algorithms'
-agents before anything is unpickled.
+deserialising those runs code from the file. ``load(path, safe=True)`` unpickles none of them
+(:mod:`sb3_hrl2e.common.safe_load`). Replay buffers saved to ``.npz`` are arrays and JSON
+(:mod:`sb3_hrl2e.common.buffer_files`); saved to any other path they are pickles (as in SB3), to
+be loaded only from authors you trust. ``check_agent_zip`` rejects broken files and other
+algorithms' agents before anything is read.
 """
 
 from __future__ import annotations
@@ -20,11 +22,16 @@ import pathlib
 import secrets
 import stat
 import zipfile
-from typing import Any, BinaryIO, Callable, ClassVar, Union
+from typing import Any, BinaryIO, Callable, ClassVar, Optional, Union
 
 from stable_baselines3.common.save_util import load_from_pkl, save_to_pkl
 
+from sb3_hrl2e.common.buffer_files import read_buffers, read_header, write_buffers
+from sb3_hrl2e.common.safe_load import readable_objects
+
 PathLike = Union[str, os.PathLike]
+#: the replay-buffer file of our run folders and checkpoints (pickle-free)
+REPLAY_BUFFER_FILE = "replay_buffer.npz"
 
 
 def _with_suffix(path: PathLike, suffix: str) -> pathlib.Path:
@@ -64,8 +71,14 @@ def atomic_write(path: Union[PathLike, BinaryIO], suffix: str, write: Callable[[
         raise
 
 
-def check_agent_zip(path: Union[PathLike, BinaryIO], algorithm_name: str) -> None:
-    """Check that ``path`` is a complete agent ``.zip`` saved by ``algorithm_name`` before loading it.
+def is_buffer_file(path: Any) -> bool:
+    """Whether ``save_replay_buffer`` / ``load_replay_buffer`` use the pickle-free ``.npz`` format for ``path``."""
+    return isinstance(path, (str, os.PathLike)) and pathlib.Path(path).suffix == ".npz"
+
+
+def check_agent_zip(path: Union[PathLike, BinaryIO], algorithm_name: str) -> Union[pathlib.Path, BinaryIO]:
+    """Check that ``path`` is a complete agent ``.zip`` saved by ``algorithm_name`` before loading
+    it, and return the file it names (``path``, or ``path`` + ``.zip`` as SB3 finds it).
 
     Reads only the archive's directory and its JSON ``data`` entry (nothing is unpickled).
     Open files are not checked (SB3 reads them as they are).
@@ -74,7 +87,7 @@ def check_agent_zip(path: Union[PathLike, BinaryIO], algorithm_name: str) -> Non
     :raises ValueError: not a zip, truncated or corrupt, or saved by another algorithm
     """
     if not isinstance(path, (str, os.PathLike)):
-        return
+        return path
     candidate = pathlib.Path(path)
     if not candidate.exists():
         candidate = _with_suffix(path, "zip")
@@ -95,6 +108,7 @@ def check_agent_zip(path: Union[PathLike, BinaryIO], algorithm_name: str) -> Non
     if saved_by != algorithm_name:
         hint = f"load it with {saved_by}.load()" if saved_by else "it was not saved by sb3-hrl2e"
         raise ValueError(f"{candidate} holds a {saved_by or 'non-sb3-hrl2e'} agent, not {algorithm_name}: {hint}")
+    return candidate
 
 
 class CheckedSaveLoadMixin:
@@ -114,10 +128,22 @@ class CheckedSaveLoadMixin:
     replay_buffer_settings: ClassVar[tuple[str, ...]]
 
     @classmethod
-    def load(cls, path: Any, env: Any = None, device: Any = "auto", **kwargs: Any) -> Any:
-        """SB3's ``load``, after ``check_agent_zip`` has checked the file is a complete agent of this class."""
-        check_agent_zip(path, cls.__name__)
-        return super().load(path, env=env, device=device, **kwargs)  # type: ignore[misc]
+    def load(cls, path: Any, env: Any = None, device: Any = "auto", custom_objects: Optional[dict[str, Any]] = None,
+             safe: bool = False, **kwargs: Any) -> Any:
+        """SB3's ``load``, after ``check_agent_zip`` has checked the file is a complete agent of this class.
+
+        :param safe: unpickle nothing from the file: every pickled value is rebuilt from readable
+            fields (:mod:`sb3_hrl2e.common.safe_load`), or the file is refused with the field's name
+            (``UnsafeFieldError``, a ``ValueError``). Use it for agents someone else shared. The
+            agent predicts exactly as after a normal load and can go on learning; what no readable
+            field holds (the last observation, the episode-statistics windows) starts afresh.
+        """
+        agent_file = check_agent_zip(path, cls.__name__)
+        if safe:
+            if env is not None:
+                env = cls._wrap_env(env, verbose=0)  # type: ignore[attr-defined]
+            custom_objects = readable_objects(agent_file, cls, env, custom_objects)
+        return super().load(path, env=env, device=device, custom_objects=custom_objects, **kwargs)  # type: ignore[misc]
 
     def save(self, path: Any, exclude: Any = None, include: Any = None) -> None:
         """SB3's ``save`` (every network and optimizer in one ``.zip``), written atomically."""
@@ -126,28 +152,45 @@ class CheckedSaveLoadMixin:
         atomic_write(path, "zip", lambda file: parent.save(file, exclude=exclude, include=include))  # type: ignore[misc]
 
     def save_replay_buffer(self, path: Any) -> None:
-        """Save every replay buffer of the model together, atomically."""
-        payload = {"format": self.replay_buffer_format}
-        payload.update({key: getattr(self, key) for key in self.replay_buffer_settings})
-        payload.update({key: getattr(self, attr) for key, attr in self.replay_buffer_attributes.items()})
-        atomic_write(path, "pkl", lambda file: save_to_pkl(file, payload, getattr(self, "verbose", 0)))
+        """Save every replay buffer of the model together, atomically: to a ``.npz`` path in the
+        pickle-free format of :mod:`sb3_hrl2e.common.buffer_files` (what our run folders and
+        checkpoints use), to any other path as one pickle (SB3's format; ``.pkl`` is added to a
+        path without a suffix)."""
+        settings = {"format": self.replay_buffer_format, **{key: getattr(self, key) for key in self.replay_buffer_settings}}
+        buffers = {key: getattr(self, attr) for key, attr in self.replay_buffer_attributes.items()}
+        if is_buffer_file(path):
+            atomic_write(path, "npz", lambda file: write_buffers(file, settings, buffers))
+            return
+        atomic_write(path, "pkl", lambda file: save_to_pkl(file, {**settings, **buffers}, getattr(self, "verbose", 0)))
 
     def load_replay_buffer(self, path: Any, truncate_last_traj: bool = True) -> None:
         """Load buffers written by ``save_replay_buffer`` of a model with the same settings.
 
+        A ``.npz`` file is read without unpickling anything, into this model's own buffers (which
+        must have the same sizes). Any other file is unpickled: load pickles only from authors you trust.
+
         :raises ValueError: the file holds something else, or buffers saved with other settings
         """
-        payload = load_from_pkl(path, getattr(self, "verbose", 0))
         names = tuple(self.replay_buffer_attributes)
-        if not isinstance(payload, dict) or payload.get("format") != self.replay_buffer_format or not all(k in payload for k in names):
-            raise ValueError(
-                f"{path} does not hold {self.replay_buffer_format} replay buffers "
-                f"(a file written by {type(self).__name__}.save_replay_buffer with {names})"
-            )
+        not_ours = (
+            f"{path} does not hold {self.replay_buffer_format} replay buffers "
+            f"(a file written by {type(self).__name__}.save_replay_buffer with {names})"
+        )
+        if is_buffer_file(path):
+            payload = read_header(path)
+            if payload.get("format") != self.replay_buffer_format or set(payload.get("buffers", {})) != set(names):
+                raise ValueError(not_ours)
+        else:
+            payload = load_from_pkl(path, getattr(self, "verbose", 0))
+            if not isinstance(payload, dict) or payload.get("format") != self.replay_buffer_format or not all(k in payload for k in names):
+                raise ValueError(not_ours)
         for key in self.replay_buffer_settings:
             expected = getattr(self, key)
             if payload.get(key) != expected:
                 raise ValueError(f"replay buffers in {path} were saved with {key}={payload.get(key)!r}, but this model has {key}={expected!r}")
+        if is_buffer_file(path):
+            read_buffers(path, {key: getattr(self, attr) for key, attr in self.replay_buffer_attributes.items()})
+            return
         for key, attr in self.replay_buffer_attributes.items():
             payload[key].device = self.device  # type: ignore[attr-defined]
             setattr(self, attr, payload[key])

@@ -15,11 +15,12 @@ from stable_baselines3.common.callbacks import CheckpointCallback, EvalCallback
 from stable_baselines3.common.vec_env import DummyVecEnv
 
 from sb3_hrl2e.common.callbacks import ProtocolEvalCallback
+from sb3_hrl2e.common.io import REPLAY_BUFFER_FILE
 
 
 class ResumableCheckpointCallback(CheckpointCallback):
     """SB3's ``CheckpointCallback`` that also writes every replay buffer of the model to
-    ``<save_path>/replay_buffer.pkl`` at each checkpoint, where the zoo's ``-i <checkpoint>.zip``
+    ``<save_path>/replay_buffer.npz`` (pickle-free) at each checkpoint, where ``-i <checkpoint>.zip``
     looks for it (the zoo alone saves the buffers only when training ends). The write is atomic,
     so a kill during it leaves the previous buffers in place.
     """
@@ -27,7 +28,7 @@ class ResumableCheckpointCallback(CheckpointCallback):
     def _on_step(self) -> bool:
         result = super()._on_step()
         if self.n_calls % self.save_freq == 0:
-            self.model.save_replay_buffer(os.path.join(self.save_path, "replay_buffer.pkl"))
+            self.model.save_replay_buffer(os.path.join(self.save_path, REPLAY_BUFFER_FILE))
         return result
 
 
@@ -38,7 +39,10 @@ class ContinuingExperimentManager(ExperimentManager):
       the warm-up, the Gates' warm-up and the logged evaluation steps go on from where the run
       stopped, and ``-n`` counts the steps added. The zoo itself restarts the count at 0, which
       would replay the random warm-up of a resumed run;
-    - with ``--save-replay-buffer``, checkpoints are :class:`ResumableCheckpointCallback`;
+    - with ``--save-replay-buffer``, checkpoints are :class:`ResumableCheckpointCallback`, and
+      the buffers go to ``replay_buffer.npz`` (pickle-free; the zoo writes ``replay_buffer.pkl``);
+      ``-i`` loads the ``replay_buffer.npz`` beside the agent (a ``replay_buffer.pkl`` of an older
+      run, which the zoo loads, is unpickled: continue only runs you trust);
     - the zoo's ``EvalCallback`` becomes a :class:`ProtocolEvalCallback`: no evaluation before
       ``learning_starts``, the closest distance to the target recorded, and besides the primary
       protocol (on the zoo's evaluation env, with ``--eval-env-kwargs``) each protocol of
@@ -88,6 +92,25 @@ class ContinuingExperimentManager(ExperimentManager):
         for name in others:
             envs[name] = [make_evaluation_env(self.env_name.gym_id, name, **self.eval_env_overrides) for _ in range(n_episodes)]
         return envs
+
+    def save_trained_model(self, model: BaseAlgorithm) -> None:
+        """The zoo's save at the end of training, with the buffers in ``replay_buffer.npz``."""
+        save_buffers, self.save_replay_buffer = self.save_replay_buffer, False
+        try:
+            super().save_trained_model(model)
+        finally:
+            self.save_replay_buffer = save_buffers
+        if save_buffers:
+            model.save_replay_buffer(os.path.join(self.save_path, REPLAY_BUFFER_FILE))
+
+    def _load_pretrained_agent(self, hyperparams: dict, env) -> BaseAlgorithm:
+        """The zoo's ``-i``, which also loads the ``replay_buffer.npz`` beside the agent."""
+        model = super()._load_pretrained_agent(hyperparams, env)
+        buffers = os.path.join(os.path.dirname(self.trained_agent), REPLAY_BUFFER_FILE)
+        if os.path.exists(buffers):
+            print("Loading replay buffer")
+            model.load_replay_buffer(buffers)
+        return model
 
     def learn(self, model: BaseAlgorithm) -> None:
         if not self.continue_training:

@@ -2,7 +2,7 @@
 each evaluation to Ray Tune and checkpointing into it.
 
 Every ``checkpoint_freq`` steps the trial reports a Tune checkpoint holding the model
-(``rl_model_<n>_steps.zip``), its replay buffers (``replay_buffer.pkl``), the evaluations so far
+(``rl_model_<n>_steps.zip``), its replay buffers (``replay_buffer.npz``), the evaluations so far
 (``evaluations.npz`` and any ``evaluations_<protocol>.npz``) and ``progress.json`` (steps done, steps in all). A trial that Tune restarts
 (after a crash, or on ``sb3-hrl2e sweep --resume``) continues from its latest checkpoint with the
 zoo's ``-i``: in the same run folder, with the buffers and the step count of the checkpoint, for the
@@ -26,12 +26,12 @@ from stable_baselines3.common.callbacks import BaseCallback
 
 from sb3_hrl2e import train
 from sb3_hrl2e.common.callbacks import ProtocolEvalCallback
+from sb3_hrl2e.common.io import REPLAY_BUFFER_FILE
 from sb3_hrl2e.common.resume import ContinuingExperimentManager
 from sb3_hrl2e.sweep.grid import run_id, trial_argv
 
 PROGRESS = "progress.json"
 EVALUATIONS = "evaluations.npz"
-REPLAY_BUFFER = "replay_buffer.pkl"
 
 
 def run_trial(config: dict[str, Any]) -> None:
@@ -151,7 +151,7 @@ class TuneReportCallback(BaseCallback):
             return tune.report(self.metrics())
         with tempfile.TemporaryDirectory() as folder:
             self.model.save(os.path.join(folder, checkpoint_name(self.num_timesteps)))
-            self.model.save_replay_buffer(os.path.join(folder, REPLAY_BUFFER))
+            self.model.save_replay_buffer(os.path.join(folder, REPLAY_BUFFER_FILE))
             if self._n_evaluations():
                 self.eval_callback.save_evaluations(folder)
             progress = {"num_timesteps": self.num_timesteps, "total_timesteps": self.total_timesteps}
