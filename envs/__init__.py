@@ -5,12 +5,15 @@
 - ``hrl2e/AntMazeHRL2E-v0``: the HRL2E authors' AntMaze, on which the HRL2E paper's Fig. 3(a) was
   measured (one inner wall cell instead of HIRO's U wall);
 - ``hrl2e/AntPush-v0``: HIRO's AntPush (the authors used HIRO's layout);
+- ``hrl2e/AntFall-v0``: HIRO's AntFall, on a platform with a chasm to bridge with a block; its goal
+  space is (x, y, z);
 - ``hrl2e/AntCorridor-v0``: a diagnostic task (not a paper task): the authors' maze with the
   target (16, 0) straight ahead along the open corridor, 500-step episodes.
 
 Default episode lengths are the HRL2E paper's training horizons (Sec. V-A): 1500 for the mazes,
-1000 for AntPush; HIRO's evaluation protocol uses ``gymnasium.make(env_id, max_episode_steps=500,
-terminate_on_success=False)`` (see :mod:`sb3_hrl2e.common.evaluation`).
+1000 for AntPush and (the authors' ``train_param_hiro.csv`` row 2) AntFall; HIRO's evaluation
+protocol uses ``gymnasium.make(env_id, max_episode_steps=500, terminate_on_success=False)`` (see
+:mod:`sb3_hrl2e.common.evaluation`).
 
 What differs from the authors' compiled model is listed in :mod:`envs.model`.
 """
@@ -19,20 +22,22 @@ from __future__ import annotations
 
 import gymnasium
 
-from envs.ant_maze import AntCorridorEnv, AntMazeEnv, AntMazeHRL2EEnv, AntPushEnv
+from envs.ant_maze import AntCorridorEnv, AntFallEnv, AntMazeEnv, AntMazeHRL2EEnv, AntPushEnv
 
 ENV_IDS = {
     "AntMaze": "hrl2e/AntMaze-v0",
     "AntMazeHRL2E": "hrl2e/AntMazeHRL2E-v0",
     "AntPush": "hrl2e/AntPush-v0",
+    "AntFall": "hrl2e/AntFall-v0",
     "AntCorridor": "hrl2e/AntCorridor-v0",
 }
 
-_MAX_EPISODE_STEPS = {"AntMaze": 1500, "AntMazeHRL2E": 1500, "AntPush": 1000, "AntCorridor": 500}
+_MAX_EPISODE_STEPS = {"AntMaze": 1500, "AntMazeHRL2E": 1500, "AntPush": 1000, "AntFall": 1000, "AntCorridor": 500}
 _ENTRY_POINTS = {
     "AntMaze": "envs.ant_maze:AntMazeEnv",
     "AntMazeHRL2E": "envs.ant_maze:AntMazeHRL2EEnv",
     "AntPush": "envs.ant_maze:AntPushEnv",
+    "AntFall": "envs.ant_maze:AntFallEnv",
     "AntCorridor": "envs.ant_maze:AntCorridorEnv",
 }
 
@@ -69,4 +74,4 @@ def resolve_env_id(name: str) -> str:
     )
 
 
-__all__ = ["ENV_IDS", "AntCorridorEnv", "AntMazeEnv", "AntMazeHRL2EEnv", "AntPushEnv", "resolve_env_id"]
+__all__ = ["ENV_IDS", "AntCorridorEnv", "AntFallEnv", "AntMazeEnv", "AntMazeHRL2EEnv", "AntPushEnv", "resolve_env_id"]

@@ -1,15 +1,16 @@
-"""The HIRO ant tasks AntMaze and AntPush, and the HRL2E authors' AntMaze, on gymnasium's ``MujocoEnv``.
+"""The HIRO ant tasks AntMaze, AntPush and AntFall, and the HRL2E authors' AntMaze, on gymnasium's ``MujocoEnv``.
 
 As in HIRO's code (tensorflow/models ``research/efficient-hrl/environments/{maze_env,ant}.py``)
 and the HRL2E authors' copy (github qin-you/HRL2E at 8bc8424, ``environments/``); HIRO paper
 (Nachum et al. 2018) App. C, HRL2E paper Sec. V-A:
 
 - geometry: 8 x 8 cells, walls 4 high, cell (i, j) centred at ``(8 j - x0, 8 i - y0)`` so the ant
-  starts at (0, 0); targets AntMaze (0, 16), AntPush (0, 19);
+  starts at (0, 0); targets AntMaze (0, 16), AntPush (0, 19), AntFall (0, 27, 4.5) (x, y, z);
 - ant: 8 motors with ctrl in [-30, 30] and gear 1, timestep 0.02 s, RK4, frame_skip 5;
 - observation (30,): ant qpos[:15] + qvel[:14] + [0.001 t], t = steps since reset; the AntPush
-  block is not observed;
-- reward: ``-||(x, y) - target||``; success: that distance <= 5;
+  and AntFall blocks are not observed;
+- reward: ``-||p - target||`` with p the torso's first ``len(target)`` coordinates, (x, y) or, on
+  AntFall, (x, y, z); success: that distance <= 5;
 - reset: qpos += U(-0.1, 0.1), qvel += 0.1 N(0, 1) on the ant's joints only.
 """
 
@@ -23,6 +24,8 @@ from gymnasium.envs.mujoco import MujocoEnv
 from envs.layouts import (
     ANT_CORRIDOR_MAP,
     ANT_CORRIDOR_TARGET,
+    ANT_FALL_MAP,
+    ANT_FALL_TARGET,
     ANT_MAZE_HRL2E_MAP,
     ANT_MAZE_HRL2E_TARGET,
     ANT_MAZE_MAP,
@@ -44,7 +47,12 @@ class AntMazeEnv(MujocoEnv, utils.EzPickle):
     """HIRO's AntMaze: the ant walks from (0, 0) round a U-shaped maze to the target (0, 16).
 
     Observation ``Box(30,)`` float64 (see module docstring), action ``Box(-30, 30, (8,))``.
-    ``info`` holds ``is_success`` (distance <= 5), ``distance``, ``x_position``, ``y_position``.
+    ``info`` holds ``is_success`` (distance <= 5), ``distance``, ``x_position``, ``y_position``,
+    ``z_position`` (the torso's).
+
+    Class attributes read by the two-level agents: ``goal_indices``, the torso coordinates of the
+    goal space in the observation (f(s)), and ``subgoal_bound``, the half-width of the relative
+    subgoal range, a number (every dimension) or one per goal dimension.
 
     :param terminate_on_success: end the episode at the first successful step (HRAC / HRL2E
         code). ``False`` gives HIRO's evaluation protocol, where success is judged at the last
@@ -145,14 +153,16 @@ class AntMazeEnv(MujocoEnv, utils.EzPickle):
         ).astype(np.float64)
 
     def _get_info(self) -> dict:
-        """Torso position, distance to the target and ``is_success`` (distance <= 5)."""
-        x, y = self.data.qpos[0], self.data.qpos[1]
-        distance = float(np.hypot(x - self.target[0], y - self.target[1]))
+        """Torso position, distance to the target over the target's coordinates and ``is_success``
+        (distance <= 5)."""
+        x, y, z = self.data.qpos[:3]
+        distance = float(np.linalg.norm(self.data.qpos[: self.target.size] - self.target))
         return {
             "is_success": distance <= SUCCESS_DISTANCE,
             "distance": distance,
             "x_position": float(x),
             "y_position": float(y),
+            "z_position": float(z),
         }
 
 
@@ -187,3 +197,27 @@ class AntPushEnv(AntMazeEnv):
 
     MAZE_MAP = ANT_PUSH_MAP
     TARGET = ANT_PUSH_TARGET
+
+
+class AntFallEnv(AntMazeEnv):
+    """HIRO's AntFall (Nachum et al. 2018, App. C), as the HRL2E authors build it (github
+    qin-you/HRL2E at 8bc8424: ``environments/maze_env_utils.py`` ``construct_maze('Fall')``,
+    ``environments/maze_env.py``): the maze stands on a platform 4 high with a chasm across row 3;
+    the ant, starting on the platform at (0, 0, 4.75), must push the falling block of cell (2, 2)
+    8 units along +y so that it drops into the chasm and bridges it, then cross to the target
+    (0, 27, 4.5) on the far platform.
+
+    The goal space is three-dimensional: ``goal_indices = (0, 1, 2)`` (torso x, y, z), subgoal bound
+    (10, 10, 0.5) (``run.py`` ``max_goal_dict['AntFall']``, ``train_param_hiro.csv`` row 2
+    ``goal_dim`` 3). Reward and success use the 3-D distance to the target (``hiro.py``
+    ``dense_reward`` and ``success_judge`` on ``state[:goal_dim]``, lines 276-295), so an ant in the
+    chasm below the target is ~4 away in z alone. The block is not observed (``observe_blocks``
+    False, ``create_maze_env.py``); 1000-step episodes (``train_param_hiro.csv`` row 2).
+    Same spaces and info as :class:`AntMazeEnv`.
+    """
+
+    MAZE_MAP = ANT_FALL_MAP
+    TARGET = ANT_FALL_TARGET
+
+    goal_indices = (0, 1, 2)
+    subgoal_bound = (10.0, 10.0, 0.5)

@@ -1,4 +1,5 @@
-"""The ant tasks: registration, geometry, contact parameters, reward, the AntPush block, checkers, rendering."""
+"""The ant tasks: registration, geometry, contact parameters, reward, the AntPush and AntFall blocks,
+AntFall's platform and chasm, checkers, rendering."""
 
 import warnings
 
@@ -10,31 +11,46 @@ from gymnasium.utils.env_checker import check_env as gym_check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import envs
+from envs.layouts import PLATFORM_HEIGHT
 
 ZERO_ACTION = np.zeros(8, dtype=np.float32)
 
 # Hand-copied from HIRO's code (tensorflow/models research/efficient-hrl: environments/maze_env_utils.py
 # construct_maze, targets from context/configs/ant_maze.gin and ant_push_single.gin) and from the HRL2E
-# authors' copy (qin-you/HRL2E 8bc8424, environments/maze_env_utils.py), so that a wrong layout in
-# envs/ fails these tests.
+# authors' copy (qin-you/HRL2E 8bc8424, environments/maze_env_utils.py; AntFall's target and goal bound
+# from utils.py get_target_position and run.py max_goal_dict), so that a wrong layout in envs/ fails
+# these tests. "wall_z": the walls' centre height (AntFall's stand on the 4-high platform).
+PLANAR = {"goal_indices": (0, 1), "subgoal_bound": 10.0, "wall_z": 2.0}
 EXPECTED = {
     "AntMaze": {
         "walls": ["11111", "1...1", "111.1", "1...1", "11111"],
         "start": (1, 1),
         "target": (0.0, 16.0),
         "nq": 15,
+        **PLANAR,
     },
     "AntMazeHRL2E": {
         "walls": ["11111", "1...1", "11..1", "1...1", "11111"],
         "start": (1, 1),
         "target": (0.0, 16.0),
         "nq": 15,
+        **PLANAR,
     },
     "AntPush": {
         "walls": ["11111", "1..11", "1...1", "11.11", "11111"],
         "start": (1, 2),
         "target": (0.0, 19.0),
         "nq": 17,
+        **PLANAR,
+    },
+    "AntFall": {
+        "walls": ["1111", "1..1", "1..1", "1..1", "1..1", "1111"],
+        "start": (1, 1),
+        "target": (0.0, 27.0, 4.5),
+        "nq": 17,
+        "goal_indices": (0, 1, 2),
+        "subgoal_bound": (10.0, 10.0, 0.5),
+        "wall_z": 6.0,
     },
     # the diagnostic task: the authors' maze, the target at the end of the start's corridor (cell (1, 3))
     "AntCorridor": {
@@ -42,6 +58,7 @@ EXPECTED = {
         "start": (1, 1),
         "target": (16.0, 0.0),
         "nq": 15,
+        **PLANAR,
     },
 }
 
@@ -51,11 +68,14 @@ def make(name, **kwargs):
     return gymnasium.make(envs.resolve_env_id(name), **kwargs)
 
 
-def teleport(env, xy):
-    """Put the ant's torso at ``xy`` at rest, then take one zero-action step."""
+def teleport(env, position, block_qpos=None):
+    """Put the ant's torso at ``position``, (x, y) at its start height or (x, y, z), at rest, with the
+    block's joints at ``block_qpos`` (default: where they start), then take one zero-action step."""
     unwrapped = env.unwrapped
     qpos = unwrapped.init_qpos.copy()
-    qpos[:2] = xy
+    qpos[: len(position)] = position
+    if block_qpos is not None:
+        qpos[15:] = block_qpos
     unwrapped.set_state(qpos, np.zeros_like(unwrapped.init_qvel))
     return env.step(ZERO_ACTION)
 
@@ -71,7 +91,7 @@ def test_resolve_env_id():
 
 def test_unknown_env_name_lists_known_names():
     with pytest.raises(ValueError, match=r"AntMaze.*AntPush"):
-        envs.resolve_env_id("AntFall")
+        envs.resolve_env_id("AntGather")
 
 
 @pytest.mark.parametrize("name", list(EXPECTED))
@@ -90,7 +110,9 @@ def test_spaces_and_motors(name):
     assert model.nq == EXPECTED[name]["nq"]
 
 
-@pytest.mark.parametrize("name,steps", [("AntMaze", 1500), ("AntMazeHRL2E", 1500), ("AntPush", 1000), ("AntCorridor", 500)])
+@pytest.mark.parametrize(
+    "name,steps", [("AntMaze", 1500), ("AntMazeHRL2E", 1500), ("AntPush", 1000), ("AntFall", 1000), ("AntCorridor", 500)]
+)
 def test_episode_length(name, steps):
     assert make(name).spec.max_episode_steps == steps
     assert make(name, max_episode_steps=500).spec.max_episode_steps == 500
@@ -123,7 +145,7 @@ def test_walls_where_the_cell_formula_puts_them(name):
                 name_ij = f"wall_{i}_{j}"
                 expected_walls.add(name_ij)
                 geom = model.geom(name_ij)
-                np.testing.assert_allclose(geom.pos, [8 * (j - j0), 8 * (i - i0), 2.0])
+                np.testing.assert_allclose(geom.pos, [8 * (j - j0), 8 * (i - i0), expected["wall_z"]])
                 np.testing.assert_allclose(geom.size, [4.0, 4.0, 2.0])
     assert wall_geoms == expected_walls
     np.testing.assert_allclose(unwrapped.cell_xy(i0, j0), [0.0, 0.0])
@@ -136,8 +158,8 @@ def test_target_and_teleport(name):
     env = make(name)
     unwrapped = env.unwrapped
     np.testing.assert_allclose(unwrapped.target, expected["target"])
-    assert unwrapped.goal_indices == (0, 1)
-    assert unwrapped.subgoal_bound == 10.0
+    assert unwrapped.goal_indices == expected["goal_indices"]
+    assert unwrapped.subgoal_bound == expected["subgoal_bound"]
     env.reset(seed=0)
     _, reward, terminated, _, info = teleport(env, unwrapped.target)
     assert info["is_success"] and terminated
@@ -237,7 +259,8 @@ def test_random_steps_keep_antpush_finite_and_the_block_inside():
 def test_contact_parameters_match_the_authors_ant():
     """Defaults of the HRL2E authors' ant.xml (qin-you/HRL2E 8bc8424, environments/assets/ant.xml) on
     every geom; with the AntPush block every geom gets solimp (0.995, 0.995, 0.01) (maze_env.py)."""
-    for name, solimp in (("AntMaze", [0.8, 0.8, 0.01]), ("AntMazeHRL2E", [0.8, 0.8, 0.01]), ("AntPush", [0.995, 0.995, 0.01])):
+    for name, solimp in (("AntMaze", [0.8, 0.8, 0.01]), ("AntMazeHRL2E", [0.8, 0.8, 0.01]), ("AntPush", [0.995, 0.995, 0.01]),
+                         ("AntFall", [0.995, 0.995, 0.01])):
         model = make(name).unwrapped.model
         np.testing.assert_allclose(model.geom_solimp[:, :3], np.tile(solimp, (model.ngeom, 1)))
         np.testing.assert_allclose(model.geom_solref, np.tile([0.02, 1.0], (model.ngeom, 1)))
@@ -289,6 +312,159 @@ def test_ray_casts_tell_the_two_mazes_apart():
     # From the start (+y) both mazes have the wall cell (2, 1).
     for name in ("AntMaze", "AntMazeHRL2E"):
         assert _ray_distance(name, (1, 1), (0.0, 1.0)) == pytest.approx((4.0, "wall_2_1"))
+
+
+# ----- AntFall: the platform, the chasm, the falling block and the 3-D target -----
+
+# The authors' AntFall (qin-you/HRL2E 8bc8424, environments/maze_env.py): rows 0-5 at y = -8 .. 32,
+# columns 0-3 at x = -8 .. 16; row 3 (y in [12, 20]) is the chasm in columns 1 and 2.
+CHASM_CELLS = [(3, 1), (3, 2)]
+FALL_BLOCK = "block_2_2"
+
+
+def _fall_block_qpos(env):
+    """The AntFall block's (y, z) joint values."""
+    model, data = env.unwrapped.model, env.unwrapped.data
+    return np.array([data.qpos[model.joint(f"{FALL_BLOCK}_{axis}").qposadr[0]] for axis in "yz"])
+
+
+def _ray(env, start, direction):
+    """Distance and geom name of the first geom hit from ``start`` along ``direction`` (ant excluded)."""
+    unwrapped = env.unwrapped
+    geomid = np.zeros(1, dtype=np.int32)
+    torso = unwrapped.model.body("torso").id
+    distance = mujoco.mj_ray(unwrapped.model, unwrapped.data, np.asarray(start, dtype=np.float64),
+                             np.asarray(direction, dtype=np.float64), None, 1, torso, geomid)
+    return distance, unwrapped.model.geom(int(geomid[0])).name
+
+
+def test_antfall_platform_everywhere_but_the_chasm():
+    model = make("AntFall").unwrapped.model
+    platforms = {model.geom(k).name for k in range(model.ngeom) if model.geom(k).name.startswith("platform_")}
+    assert platforms == {f"platform_{i}_{j}" for i in range(6) for j in range(4) if (i, j) not in CHASM_CELLS}
+    geom = model.geom("platform_4_1")  # cell (4, 1): x = 0, y = 24
+    np.testing.assert_allclose(geom.pos, [0.0, 24.0, 2.0])
+    np.testing.assert_allclose(geom.size, [4.0, 4.0, 2.0])
+    assert model.body("torso").pos[2] == pytest.approx(0.75 + PLATFORM_HEIGHT)
+
+
+def test_antfall_ray_casts_find_the_chasm_and_the_platform_edge():
+    env = make("AntFall")
+    env.reset(seed=0)
+    # Straight down from z = 10: over the chasm the ray reaches the ground (z = 0), over the far
+    # side's platform it stops on its top (z = 4).
+    assert _ray(env, [0.0, 16.0, 10.0], [0, 0, -1]) == pytest.approx((10.0, "floor"))
+    assert _ray(env, [0.0, 24.0, 10.0], [0, 0, -1]) == pytest.approx((6.0, "platform_4_1"))
+    # Inside the chasm, 2 above its floor: the platform's edges are 4 away on both sides (y = 12,
+    # y = 20), and along +x the chasm spans both columns up to the platform under wall (3, 3) at x = 12.
+    assert _ray(env, [0.0, 16.0, 2.0], [0, -1, 0]) == pytest.approx((4.0, "platform_2_1"))
+    assert _ray(env, [0.0, 16.0, 2.0], [0, 1, 0]) == pytest.approx((4.0, "platform_4_1"))
+    assert _ray(env, [0.0, 16.0, 2.0], [1, 0, 0]) == pytest.approx((12.0, "platform_3_3"))
+    # The block stands on the platform 4 high, its top at 8: seen from above the start row at z = 10.
+    assert _ray(env, [8.0, 8.0, 10.0], [0, 0, -1]) == pytest.approx((2.0, f"{FALL_BLOCK}_geom"), abs=0.05)
+
+
+def test_antfall_block_as_the_authors_built_it():
+    model = make("AntFall").unwrapped.model
+    body, geom = model.body(FALL_BLOCK), model.geom(f"{FALL_BLOCK}_geom")
+    assert body.mass[0] == pytest.approx(0.001)
+    np.testing.assert_allclose(geom.size, [0.99 * 4.0, 0.99 * 4.0, 2.0])
+    np.testing.assert_allclose(body.pos, [8.0, 8.0, PLATFORM_HEIGHT + 2.0])  # resting on the platform
+    assert f"{FALL_BLOCK}_x" not in {model.joint(k).name for k in range(model.njnt)}
+    for axis, limits in (("y", [-8.0, 8.0]), ("z", [-4.0, 0.0])):
+        joint = model.joint(f"{FALL_BLOCK}_{axis}")
+        assert joint.type[0] == mujoco.mjtJoint.mjJNT_SLIDE
+        assert model.jnt_limited[joint.id] and model.jnt_margin[joint.id] == pytest.approx(0.01)
+        np.testing.assert_allclose(model.jnt_range[joint.id], limits)
+        assert model.dof_damping[joint.dofadr[0]] == 0.0 and model.dof_armature[joint.dofadr[0]] == 0.0
+
+
+def test_the_ant_pushes_the_antfall_block_into_the_chasm():
+    """A scripted push: the ant, behind the block, is driven at 2 units/s in +y until the block is
+    at its joint limit over the chasm, then backs off (at 1 unit/s for 10 steps): the block drops
+    to the chasm's floor, its top flush with the platform (a bridge), and the ant stays up."""
+    env = make("AntFall", max_episode_steps=10_000)
+    unwrapped = env.unwrapped
+    env.reset(seed=0)
+    teleport(env, [8.0, 8.0 - 3.96 - 0.6])  # block centred at (8, 8), back face at y = 4.04
+
+    def drive(speed):
+        qvel = unwrapped.data.qvel.copy()
+        qvel[:2] = [0.0, speed]
+        unwrapped.set_state(unwrapped.data.qpos.copy(), qvel)
+        env.step(ZERO_ACTION)
+
+    for _ in range(100):
+        if unwrapped.data.qpos[1] >= 16.0 - 3.96 - 0.6:  # the block's back face at its limit y = 12.04
+            break
+        drive(2.0)
+    assert _fall_block_qpos(env)[0] == pytest.approx(8.0, abs=0.1)
+    for _ in range(10):
+        drive(-1.0)
+    heights = []
+    for _ in range(50):
+        env.step(ZERO_ACTION)
+        heights.append(unwrapped.data.xpos[unwrapped.model.body(FALL_BLOCK).id, 2])
+    assert heights[-1] < PLATFORM_HEIGHT  # its centre below the platform's top: it fell
+    assert heights[-1] == pytest.approx(2.0, abs=0.05)  # on the floor; its top at z = 4, level with the platform
+    assert unwrapped.data.qpos[2] > PLATFORM_HEIGHT  # the ant did not follow it
+
+
+def _gait(t):
+    """A fixed periodic gait: hips and ankles in phase-shifted sines at half the torque range."""
+    return (15.0 * np.sin(0.5 * t + np.arange(8) * np.pi / 4)).astype(np.float32)
+
+
+@pytest.mark.parametrize("bridged", [True, False])
+def test_the_ant_walks_on_the_bridge_and_falls_without_it(bridged):
+    """Teleported over the chasm's column 2 at (8, 16), the ant stays above the platform height
+    for 50 steps of a fixed gait when the block has dropped there (y + 8, z - 4), and falls to the
+    chasm's floor when the block is still in its cell."""
+    env = make("AntFall", max_episode_steps=10_000)
+    env.reset(seed=0)
+    teleport(env, [8.0, 16.0], block_qpos=[8.0, -4.0] if bridged else [0.0, 0.0])
+    heights = []
+    for t in range(50):
+        obs, *_ = env.step(_gait(t))
+        heights.append(obs[2])
+    if bridged:
+        assert min(heights) > PLATFORM_HEIGHT
+        assert _ray(env, [8.0, 16.0, 10.0], [0, 0, -1]) == pytest.approx((6.0, f"{FALL_BLOCK}_geom"), abs=0.05)
+    else:
+        assert heights[-1] < 1.0
+
+
+def test_antfall_distance_is_three_dimensional():
+    """At the target's (x, y) on the far platform the ant succeeds; in the chasm at (0, 16) it is
+    11 away in the plane but ~4 lower: reward = -||(x, y, z) - (0, 27, 4.5)||, not the planar distance."""
+    env = make("AntFall")
+    unwrapped = env.unwrapped
+    env.reset(seed=0)
+    _, reward, terminated, _, info = teleport(env, [0.0, 27.0])
+    z = info["z_position"]
+    assert z > PLATFORM_HEIGHT and info["is_success"] and terminated
+    assert reward == pytest.approx(-abs(z - 4.5), abs=1e-6)
+    env.reset(seed=0)
+    teleport(env, [0.0, 16.0])
+    for _ in range(30):
+        _, reward, terminated, _, info = env.step(ZERO_ACTION)
+    x, y, z = unwrapped.data.qpos[:3]
+    assert z < 1.0  # on the chasm's floor
+    assert reward == pytest.approx(-np.sqrt(x**2 + (y - 27.0) ** 2 + (z - 4.5) ** 2), abs=1e-6)
+    assert -reward - np.hypot(x, y - 27.0) > 0.5
+    assert not info["is_success"] and not terminated
+
+
+def test_random_steps_keep_antfall_finite_and_the_block_in_its_range():
+    env = make("AntFall", max_episode_steps=10_000)
+    env.action_space.seed(0)
+    env.reset(seed=0)
+    for _ in range(10_000):
+        obs, reward, *_ = env.step(env.action_space.sample())
+        assert np.isfinite(obs).all() and np.isfinite(reward) and np.isfinite(env.unwrapped.data.qpos).all()
+    y, z = _fall_block_qpos(env)
+    # the joint limits (soft); on the platform the block rests 0.02 high, on the two geoms' 0.01 margins
+    assert -8.1 <= y <= 8.1 and -4.1 <= z <= 0.05
 
 
 @pytest.mark.parametrize("name", list(EXPECTED))

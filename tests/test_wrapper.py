@@ -166,6 +166,6 @@ def test_tuple_observation_is_rejected():
 
 
 def test_unknown_env_name_through_make():
-    with pytest.raises(ValueError, match=r"Unknown environment 'AntFall'.*AntMaze.*AntPush"):
-        make_goal_conditioned_env("AntFall")
+    with pytest.raises(ValueError, match=r"Unknown environment 'AntGather'.*AntMaze.*AntPush"):
+        make_goal_conditioned_env("AntGather")
 
