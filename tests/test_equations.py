@@ -6,7 +6,7 @@ import torch as th
 from torch.nn import functional as F
 
 from sb3_hrl2e import HRL2E
-from sb3_hrl2e.common.correction import off_policy_correction, sample_candidate_goals
+from sb3_hrl2e.common.correction import authors_off_policy_correction, off_policy_correction, sample_candidate_goals
 from tests.toy_env import PointEnv
 
 SMALL = dict(policy_kwargs=dict(net_arch=[16, 16]), seed=0, device="cpu")
@@ -138,6 +138,58 @@ def test_batched_correction_equals_per_sample_loop():
                 err += 0.5 * ((actions[b, i] - actor(th.cat([states[b, i], g_i])[None])[0]) ** 2).sum()
             errors.append(err)
         th.testing.assert_close(result.goals[b], cands[b, int(np.argmin(errors))])
+
+
+# ----- Eq. 5, 8, 10, 11 with three-dimensional goals (AntFall's (x, y, z), bound (10, 10, 0.5)) -----
+
+FALL_BOUND = th.tensor([10.0, 10.0, 0.5])
+
+
+def test_antfall_rollout_stores_three_dimensional_goals_by_eq5_and_eq8():
+    model = HRL2E("AntFall", n_low_level_policies=2, c=3, learning_starts=10**6, **SMALL)
+    model.learn(7)
+    buf = model.replay_buffer
+    obs, next_obs = buf.observations[:7, 0], buf.next_observations[:7, 0]
+    s, g, s2, g2 = obs[:, :30], obs[:, 30:], next_obs[:, :30], next_obs[:, 30:]
+    assert g.shape == (7, 3) and np.all(np.abs(g[0]) <= [10.0, 10.0, 0.5])
+    np.testing.assert_allclose(g2, s[:, :3] + g - s2[:, :3], atol=1e-5)  # Eq. 5 in (x, y, z)
+    np.testing.assert_allclose(buf.rewards[:7, 0], -np.linalg.norm(s[:, :3] + g - s2[:, :3], axis=1), atol=1e-5)  # Eq. 8
+    high = model.high_level_replay_buffer
+    np.testing.assert_allclose(high.goals[0] * [10.0, 10.0, 0.5], g[0], atol=1e-5)  # stored normalised per dimension
+
+
+def test_candidates_are_clipped_to_each_goal_dimension():
+    th.manual_seed(0)
+    goals, achieved = th.tensor([[1.0, -1.0, 0.2]]), th.tensor([[30.0, 0.5, -2.0]])
+    cands = sample_candidate_goals(goals, achieved, FALL_BOUND, 10)
+    assert cands.shape == (1, 10, 3)
+    th.testing.assert_close(cands[0, 0], goals[0])
+    th.testing.assert_close(cands[0, 1], th.tensor([10.0, 0.5, -0.5]))  # achieved, clipped to (10, 10, 0.5)
+    assert (cands[0, :, 2].abs() <= 0.5).all() and (cands[0, :, :2].abs() <= 10.0).all()
+
+
+@pytest.mark.parametrize("variant", ["hiro", "authors"])
+def test_correction_in_three_dimensions_picks_the_goal_that_explains_the_actions(variant):
+    # pi(s, g) = 0.1 * g on state (x, y, z) and goal (gx, gy, gz); the segment climbs 0.4 in z. The
+    # achieved displacement, by hand: (2.0, 1.0, 4.6) - (0.0, 0.0, 4.2) = (2, 1, 0.4), inside the bound.
+    actor = lambda x: 0.1 * x[:, 3:6]  # noqa: E731
+    positions = th.tensor([[0.0, 0.0, 4.2], [0.5, 0.2, 4.3], [1.2, 0.6, 4.5], [2.0, 1.0, 4.6]])
+    true_goal = th.tensor([2.0, 1.0, 0.4])
+    actions = 0.1 * (true_goal + positions[0] - positions[:3])  # a_i = pi(s_i, g_i), g_i by Eq. 5 in 3-D
+    correction = off_policy_correction if variant == "hiro" else authors_off_policy_correction
+    result = correction(actor, positions[None], actions[None], th.ones(1, 3, dtype=th.bool),
+                        th.tensor([[-5.0, 4.0, -0.3]]), [0, 1, 2], FALL_BOUND)
+    th.testing.assert_close(result.goals[0], true_goal)
+    assert bool(result.changed[0])
+
+
+def test_gate_features_carry_the_three_dimensional_position_and_goal():
+    model = HRL2E("AntFall", n_low_level_policies=2, gate_input="position", **SMALL)
+    gates = model.policy.gates
+    assert gates.input_dim == 6
+    state, goal = th.arange(30.0)[None], th.tensor([[3.0, -1.0, 0.4]])
+    th.testing.assert_close(gates.features(state, goal), th.tensor([[0.0, 1.0, 2.0, 3.0, -1.0, 0.4]]))
+    assert gates.select(state, goal).shape == (1,)
 
 
 # ----- Eq. 12: ensemble target -----

@@ -11,7 +11,7 @@ from gymnasium.utils.env_checker import check_env as gym_check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 from sb3_hrl2e.common import goals
-from sb3_hrl2e.common.wrappers import GoalConditionedAntWrapper, make_goal_conditioned_env
+from sb3_hrl2e.common.wrappers import GoalConditionedAntWrapper, make_goal_conditioned_env, subgoal_bounds
 
 # Hand-computed: f(s) + g - f(s') = (1, 2) + (3, -1) - (0, 5) = (4, -4); ||(4, -4)|| = sqrt(32).
 POS, GOAL, NEXT = [1.0, 2.0], [3.0, -1.0], [0.0, 5.0]
@@ -74,6 +74,40 @@ def test_wrapper_over_hiro_tasks(name):
     _, reward, _, _, info = env.step(env.action_space.sample())
     assert reward == pytest.approx(-info["distance"]) and "is_success" in info
     assert make_goal_conditioned_env(env) is env
+
+
+def test_wrapper_over_antfall_has_a_three_dimensional_goal_space():
+    env = make_goal_conditioned_env("AntFall")
+    assert env.goal_indices == (0, 1, 2) and env.goal_dim == 3 and env.desired_goal_dim == 0
+    assert env.goal_space == spaces.Box(np.array([-10, -10, -0.5], np.float32), np.array([10, 10, 0.5], np.float32))
+    obs, _ = env.reset(seed=0)
+    np.testing.assert_allclose(env.goal_mapping(env.state(obs)), env.unwrapped.data.qpos[:3], atol=1e-6)
+    # Hand-computed, Eq. 5 and 8 in (x, y, z): (1, 2, 4.6) + (3, -1, 0.4) - (0, 5, 4.0) = (4, -4, 1), norm sqrt(33).
+    state, next_state = np.zeros(30), np.zeros(30)
+    state[:3], next_state[:3] = [1.0, 2.0, 4.6], [0.0, 5.0, 4.0]
+    goal = np.array([3.0, -1.0, 0.4])
+    np.testing.assert_allclose(env.goal_transition(state, goal, next_state), [4.0, -4.0, 1.0], atol=1e-12)
+    assert env.intrinsic_reward(state, goal, next_state) == pytest.approx(-np.sqrt(33.0))
+
+
+def test_subgoal_bound_is_a_number_or_one_per_goal_dimension():
+    np.testing.assert_array_equal(subgoal_bounds(10.0, 2), [10.0, 10.0])
+    np.testing.assert_array_equal(subgoal_bounds((10.0, 10.0, 0.5), 3), [10.0, 10.0, 0.5])
+    np.testing.assert_array_equal(subgoal_bounds([4.0], 3), [4.0, 4.0, 4.0])
+    assert GoalConditionedAntWrapper(gymnasium.make("hrl2e/AntFall-v0"), subgoal_bound=5.0).goal_space == spaces.Box(-5.0, 5.0, (3,), np.float32)
+    with pytest.raises(ValueError, match=r"expected one number or 3 \(one per goal dimension\), got shape \(2,\)"):
+        GoalConditionedAntWrapper(gymnasium.make("hrl2e/AntFall-v0"), subgoal_bound=(10.0, 10.0))
+    for bad in (0.0, (10.0, -1.0), float("nan")):
+        with pytest.raises(ValueError, match="every half-width must be a finite number > 0"):
+            subgoal_bounds(bad, 2)
+
+
+def test_gate_scores_in_three_dimensions():
+    # Hand-computed: issued at (0, 0, 4.6) with g = (3, 4, 0.4), the segment ended at (3, 4, 4.0).
+    position, goal, final = np.array([0.0, 0.0, 4.6]), np.array([3.0, 4.0, 0.4]), np.array([3.0, 4.0, 4.0])
+    assert goals.gate_score(position, goal, final) == pytest.approx(-1.0)  # Eq. 14: -||(0, 0, 1)||
+    # the authors' d cos: (3, 4, -0.6) . (3, 4, 0.4) / ||(3, 4, 0.4)|| = 24.76 / sqrt(25.16)
+    assert goals.projected_displacement(position, goal, final) == pytest.approx(24.76 / np.sqrt(25.16))
 
 
 @pytest.mark.parametrize(

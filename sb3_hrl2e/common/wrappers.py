@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Sequence
+
 import gymnasium
 import numpy as np
 from gymnasium import spaces
@@ -22,8 +24,9 @@ class GoalConditionedAntWrapper(gymnasium.Wrapper, gymnasium.utils.RecordConstru
     Accepted environments:
 
     - ``Box`` observations with the torso position at ``env.unwrapped.goal_indices`` (the HIRO
-      tasks in :mod:`envs`, subgoal bound ``env.unwrapped.subgoal_bound`` = 10), or any ``Box``
-      env when ``goal_indices`` is given. The state is the whole observation.
+      tasks in :mod:`envs`, subgoal bound ``env.unwrapped.subgoal_bound``: 10 on the planar tasks,
+      (10, 10, 0.5) on AntFall's (x, y, z)), or any ``Box`` env when ``goal_indices`` is given. The
+      state is the whole observation.
     - gymnasium-robotics ``AntMaze_*-v5`` / ``PointMaze_*-v3`` (``Dict`` with ``observation``,
       ``achieved_goal``, ``desired_goal``). The state is ``concat(achieved_goal, observation)``,
       so the torso (x, y) is ``state[0:2]``, and the desired goal is appended to the observation.
@@ -37,7 +40,8 @@ class GoalConditionedAntWrapper(gymnasium.Wrapper, gymnasium.utils.RecordConstru
     - ``state_dim`` (int): the low-level state is ``obs[..., :state_dim]``.
     - ``goal_indices`` (tuple of int): indices of f(s) in the state.
     - ``goal_dim`` (int): ``len(goal_indices)``.
-    - ``goal_space``: ``Box(-bound, bound, (goal_dim,), float32)``, the relative subgoal range.
+    - ``goal_space``: ``Box(-bound, bound, (goal_dim,), float32)``, the relative subgoal range
+      (``bound`` per dimension, see :func:`subgoal_bounds`).
     - ``desired_goal_dim`` (int): 0 for the HIRO tasks (fixed target), 2 for Dict mazes.
 
     Rewards, ``terminated``, ``truncated`` and ``info`` pass through unchanged, except that
@@ -45,12 +49,14 @@ class GoalConditionedAntWrapper(gymnasium.Wrapper, gymnasium.utils.RecordConstru
 
     :param env: the environment to wrap.
     :param goal_indices: indices of the torso position in the state; default from the env.
-    :param subgoal_bound: half-width of the subgoal box; default from the env.
+    :param subgoal_bound: half-width of the subgoal box, a number (every dimension) or one per
+        goal dimension; default from the env.
     :raises ValueError: for a non-Box action space, an observation space that is neither Box
-        nor the gymnasium-robotics Dict, or a Box observation without a known torso position.
+        nor the gymnasium-robotics Dict, a Box observation without a known torso position, or a
+        subgoal bound that is not positive or does not match the goal dimensions.
     """
 
-    def __init__(self, env: gymnasium.Env, goal_indices=None, subgoal_bound: float | None = None):
+    def __init__(self, env: gymnasium.Env, goal_indices=None, subgoal_bound: float | Sequence[float] | None = None):
         gymnasium.utils.RecordConstructorArgs.__init__(
             self, goal_indices=goal_indices, subgoal_bound=subgoal_bound
         )
@@ -93,7 +99,8 @@ class GoalConditionedAntWrapper(gymnasium.Wrapper, gymnasium.utils.RecordConstru
         bound = subgoal_bound if subgoal_bound is not None else default_bound
         if bound is None:
             raise ValueError("No subgoal bound known for this env: pass subgoal_bound.")
-        self.goal_space = spaces.Box(-float(bound), float(bound), (self.goal_dim,), np.float32)
+        bounds = subgoal_bounds(bound, self.goal_dim)
+        self.goal_space = spaces.Box(-bounds, bounds, (self.goal_dim,), np.float32)
         self.observation_space = spaces.Box(
             -np.inf, np.inf, (self.state_dim + self.desired_goal_dim,), np.float32
         )
@@ -130,6 +137,23 @@ class GoalConditionedAntWrapper(gymnasium.Wrapper, gymnasium.utils.RecordConstru
     def intrinsic_reward(self, state, goal, next_state):
         """Eq. 8 on states: -||f(s) + g - f(s')||, shape ``(B...)``; arguments as in ``goal_transition``."""
         return goals.intrinsic_reward(self.goal_mapping(state), goal, self.goal_mapping(next_state))
+
+
+def subgoal_bounds(bound: float | Sequence[float], goal_dim: int) -> np.ndarray:
+    """The per-dimension half-widths, shape ``(goal_dim,)`` float32, of a subgoal bound given as one
+    number (every dimension, e.g. 10 on the planar HIRO tasks) or ``goal_dim`` numbers (AntFall:
+    (10, 10, 0.5), the HRL2E authors' ``max_goal``).
+
+    :raises ValueError: for a sequence of another length, or a value that is not a finite number > 0.
+    """
+    values = np.atleast_1d(np.asarray(bound, dtype=np.float64))
+    if values.ndim != 1 or values.size not in (1, goal_dim):
+        raise ValueError(
+            f"subgoal bound {bound!r}: expected one number or {goal_dim} (one per goal dimension), got shape {values.shape}"
+        )
+    if not (np.isfinite(values).all() and (values > 0).all()):
+        raise ValueError(f"subgoal bound {bound!r}: every half-width must be a finite number > 0")
+    return np.broadcast_to(values, (goal_dim,)).astype(np.float32)
 
 
 def _flat_dim(space: spaces.Space) -> int:
