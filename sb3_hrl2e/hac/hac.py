@@ -44,25 +44,28 @@ ROBOTICS_MAZE_SUCCESS_DISTANCE = 0.45
 def default_subgoal_range(unwrapped: Any, end_goal: Optional[np.ndarray], goal_bound: Sequence[float]) -> tuple[list[float], list[float]]:
     """The absolute subgoal range (low, high) of a maze task, each of length G.
 
-    - HIRO mazes (``maze_map`` and ``cell_xy``): the box of the non-wall cells' centres widened by
-      half a cell (AntMaze: [-4, 20]^2, HIRO's goal range; AntPush: [-12, 12] x [-4, 20]).
+    - HIRO mazes (``maze_map`` and ``cell_xy``): in the plane, the box of the non-wall cells'
+      centres widened by half a cell (AntMaze: [-4, 20]^2, HIRO's goal range; AntPush: [-12, 12] x
+      [-4, 20]; AntFall: [-4, 12] x [-4, 28]); a goal dimension beyond the plane (AntFall's z) as
+      in the last case below (AntFall: [-0.5, 5], from the ground up past the target's 4.5).
     - gymnasium-robotics mazes (``maze`` with ``x_map_center``): the inner area, the map without
       its border walls.
     - otherwise: the box spanning the origin and the end goal (the start, on our tasks), widened by
       the relative subgoal bound ``goal_bound``.
     """
     bound = np.asarray(goal_bound, dtype=np.float64)
+    anchor = np.zeros_like(bound) if end_goal is None else np.asarray(end_goal, dtype=np.float64)
+    low, high = np.minimum(0, anchor) - bound, np.maximum(0, anchor) + bound
     maze_map, cell_xy = getattr(unwrapped, "maze_map", None), getattr(unwrapped, "cell_xy", None)
-    if maze_map is not None and callable(cell_xy) and len(bound) == 2:
+    maze = getattr(unwrapped, "maze", None)
+    if maze_map is not None and callable(cell_xy) and len(bound) >= 2:
         centres = np.array([cell_xy(i, j) for i, row in enumerate(maze_map) for j, cell in enumerate(row) if cell != 1])
         half = float(getattr(unwrapped, "cell_size", 1.0)) / 2
-        return list(centres.min(axis=0) - half), list(centres.max(axis=0) + half)
-    maze = getattr(unwrapped, "maze", None)
-    if maze is not None and hasattr(maze, "x_map_center") and len(bound) == 2:
+        low[:2], high[:2] = centres.min(axis=0) - half, centres.max(axis=0) + half
+    elif maze is not None and hasattr(maze, "x_map_center") and len(bound) == 2:
         extent = np.array([maze.x_map_center, maze.y_map_center]) - maze.maze_size_scaling
-        return list(-extent), list(extent)
-    anchor = np.zeros_like(bound) if end_goal is None else np.asarray(end_goal, dtype=np.float64)
-    return list(np.minimum(0, anchor) - bound), list(np.maximum(0, anchor) + bound)
+        low, high = -extent, extent
+    return list(low), list(high)
 
 
 def default_end_goal_threshold(unwrapped: Any, goal_threshold: float) -> float:
