@@ -2,8 +2,10 @@
 
 A success rate of 0 says nothing about whether the ant gets closer; this picture does. The map is
 drawn from the task itself (``maze_map``, ``cell_xy``, ``cell_size``, ``target``): walls, the
-start, the target with its success disc (radius 5) and, on AntPush, the block's starting cell.
-Optionally the high level's goals ``f(s) + g`` are marked where they were issued (every c steps).
+start, the target with its success disc (radius 5) and, on AntPush and AntFall, the block's
+starting cell, and AntFall's chasm. Optionally the high level's goals ``f(s) + g`` are marked where
+they were issued (every c steps). The picture is top-down: a goal space with a z (AntFall's) is
+drawn by its (x, y), and the disc is the success region's cross-section at the target's height.
 
     sb3-hrl2e trajectories --algo hiro --env AntCorridor -f logs -n 10 --goals -o corridor_paths
 """
@@ -18,9 +20,9 @@ from sb3_hrl2e.common.evaluation import replan_predict, get_protocol
 
 
 class Trajectory(NamedTuple):
-    """One episode: ``xy`` (T + 1, 2) torso positions from the reset on, ``goals`` (n, 2) the
-    absolute points ``f(s) + g`` the high level sent the ant to (empty when not recorded),
-    ``success`` under the protocol, and ``closest_distance`` to the target."""
+    """One episode: ``xy`` (T + 1, 2) torso positions from the reset on, ``goals`` (n, G) the
+    absolute goal-space points ``f(s) + g`` the high level sent the ant to (empty when not
+    recorded), ``success`` under the protocol, and ``closest_distance`` to the target."""
 
     xy: np.ndarray
     goals: np.ndarray
@@ -37,6 +39,7 @@ def play(model: Any, env: Any, n_episodes: int = 10, seed: int = 0, protocol: st
     for episode in range(n_episodes):
         obs, info = env.reset(seed=seed + episode)
         xy, goals, nearest = [_torso_xy(env)], [], float(info.get("distance", np.nan))
+        goal_dim = len(env.goal_indices)
         state, start, success = None, np.ones(1, dtype=bool), False
         while True:
             if spec.replan:
@@ -44,7 +47,7 @@ def play(model: Any, env: Any, n_episodes: int = 10, seed: int = 0, protocol: st
             else:
                 action, state = model.predict(obs[None], state=state, episode_start=start, deterministic=True)
                 if _issued_goal(state, model):
-                    goals.append(np.asarray(state.position[0])[:2] + np.asarray(state.goal[0])[:2])
+                    goals.append(absolute_subgoal(state))
             start = np.zeros(1, dtype=bool)
             obs, _, terminated, truncated, info = env.step(action[0])
             xy.append(_torso_xy(env))
@@ -52,7 +55,7 @@ def play(model: Any, env: Any, n_episodes: int = 10, seed: int = 0, protocol: st
             success = bool(info.get("is_success", False))
             if terminated or truncated or (success and spec.success_at == "any"):
                 break
-        trajectories.append(Trajectory(np.array(xy), np.array(goals).reshape(-1, 2), success, nearest))
+        trajectories.append(Trajectory(np.array(xy), np.array(goals).reshape(-1, goal_dim), success, nearest))
     return trajectories
 
 
@@ -60,27 +63,39 @@ def _torso_xy(env: Any) -> np.ndarray:
     return np.array(env.unwrapped.data.qpos[:2], dtype=float)
 
 
+def absolute_subgoal(state: Any) -> np.ndarray:
+    """The goal-space point (G,) the low level of env 0 is sent to: ``f(s) + g`` for HRL2E / HIRO's
+    ``HierarchyState`` (relative goals), the subgoal itself for HAC's ``HACState`` (absolute)."""
+    if hasattr(state, "subgoal"):
+        return np.asarray(state.subgoal[0], dtype=float)
+    return np.asarray(state.position[0], dtype=float) + np.asarray(state.goal[0], dtype=float)
+
+
 def _issued_goal(state: Any, model: Any) -> bool:
     """Whether the hierarchy state says a new goal was issued at this step (HRL2E / HIRO's
-    ``HierarchyState``: ``c - 1`` steps left right after a goal is set)."""
+    ``HierarchyState`` and HAC's ``HACState``: ``c - 1`` steps left right after a goal is set)."""
     c = getattr(model, "c", None)
     return c is not None and hasattr(state, "steps_left") and int(state.steps_left[0]) == c - 1
 
 
 def draw_map(ax: Any, task: Any) -> dict[str, list]:
     """Draw ``task`` (an unwrapped ant env) top-down on ``ax`` in maze coordinates; returns the
-    patches drawn by kind (``"walls"``, ``"block"``, ``"target"``)."""
+    patches drawn by kind (``"walls"``, ``"block"``, ``"chasm"``, ``"target"``)."""
     from matplotlib.patches import Circle, Rectangle
 
+    from envs.layouts import BLOCK, CHASM, FALLING_BLOCK, WALL
+
     size = task.cell_size
-    drawn: dict[str, list] = {"walls": [], "block": [], "target": []}
+    drawn: dict[str, list] = {"walls": [], "block": [], "chasm": [], "target": []}
+    style = {WALL: ("walls", "0.35", 1.0), BLOCK: ("block", "tab:red", 0.5), FALLING_BLOCK: ("block", "tab:red", 0.5),
+             CHASM: ("chasm", "tab:blue", 0.25)}
     for i, row in enumerate(task.maze_map):
         for j, cell in enumerate(row):
-            if cell == 1 or cell == "M":
+            if cell in style:
+                kind, color, alpha = style[cell]
                 x, y = task.cell_xy(i, j)
-                kind = "walls" if cell == 1 else "block"
-                patch = Rectangle((x - size / 2, y - size / 2), size, size, facecolor="0.35" if cell == 1 else "tab:red",
-                                  edgecolor="none", alpha=1.0 if cell == 1 else 0.5, zorder=1)
+                patch = Rectangle((x - size / 2, y - size / 2), size, size, facecolor=color, edgecolor="none",
+                                  alpha=alpha, zorder=1)
                 ax.add_patch(patch)
                 drawn[kind].append(patch)
     target = np.asarray(task.target, dtype=float)[:2]
@@ -118,7 +133,7 @@ def plot_trajectories(trajectories: list[Trajectory], task: Any, out: str, title
         ax.plot(*trajectory.xy[-1], marker="x", color=color, zorder=4)
         paths.append(line)
         if goals and len(trajectory.goals):
-            markers.append(ax.scatter(*trajectory.goals.T, s=12, color=color, marker="^", alpha=0.6, zorder=2))
+            markers.append(ax.scatter(*trajectory.goals[:, :2].T, s=12, color=color, marker="^", alpha=0.6, zorder=2))
     ax.set_title(title or f"{len(trajectories)} episodes")
     ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=7)
     fig.tight_layout()

@@ -1,5 +1,8 @@
 """An MP4 or GIF of one episode of a trained agent, with the target (green) and the current
-subgoal (red) drawn as spheres in the MuJoCo scene (needs a GL backend: ``MUJOCO_GL=egl`` headless)."""
+subgoal (red) drawn as spheres in the MuJoCo scene (needs a GL backend: ``MUJOCO_GL=egl`` headless).
+
+A point with a z coordinate (AntFall's 3-D target and subgoals, goal space (x, y, z)) is drawn
+where it is; a planar one (x, y) is drawn resting on the floor."""
 
 from __future__ import annotations
 
@@ -9,14 +12,22 @@ from typing import Any
 import numpy as np
 
 
-def _target_xy(env: Any) -> np.ndarray | None:
-    """The task's target position: HIRO tasks' ``target``, gymnasium-robotics mazes' ``goal``."""
+def _target(env: Any) -> np.ndarray | None:
+    """The task's target position, (x, y) or (x, y, z): HIRO tasks' ``target``, gymnasium-robotics
+    mazes' ``goal``."""
     base = env.unwrapped
     for name in ("target", "goal"):
         value = getattr(base, name, None)
         if value is not None:
-            return np.asarray(value, dtype=float)[:2]
+            return np.asarray(value, dtype=float)
     return None
+
+
+def marker_position(point: np.ndarray, radius: float) -> np.ndarray:
+    """Where a sphere of ``radius`` marks ``point`` (shape (G,), G >= 2): at its (x, y, z) when it has a
+    z, else at (x, y) resting on the floor (z = ``radius``); shape (3,)."""
+    point = np.asarray(point, dtype=float)
+    return point[:3].copy() if point.size >= 3 else np.array([point[0], point[1], radius])
 
 
 def count_frames(path: str | os.PathLike) -> int:
@@ -36,9 +47,11 @@ def record_episode(model: Any, env: Any, out: str | os.PathLike, n_steps: int = 
     import mujoco
     from tqdm import tqdm
 
+    from sb3_hrl2e.trajectories import absolute_subgoal
+
     viewer = env.unwrapped.mujoco_renderer._get_viewer("rgb_array")
-    radius = 0.08 * float(env.goal_space.high[0])  # 0.8 on the HIRO tasks (goal range +-10)
-    target = _target_xy(env)
+    radius = 0.08 * float(env.goal_space.high[0])  # 0.8 on the HIRO tasks (x range +-10)
+    target = _target(env)
     obs, _ = env.reset(seed=seed)
     state, start, frames = None, np.ones(1, dtype=bool), []
     with tqdm(total=n_steps, desc=f"recording {os.fspath(out)}", unit="frame") as progress:
@@ -46,11 +59,10 @@ def record_episode(model: Any, env: Any, out: str | os.PathLike, n_steps: int = 
             action, state = model.predict(obs[None], state=state, episode_start=start, deterministic=deterministic)
             start = np.zeros(1, dtype=bool)
             if target is not None:
-                viewer.add_marker(pos=np.array([*target, radius]), size=np.full(3, 1.25 * radius),
+                viewer.add_marker(pos=marker_position(target, radius), size=np.full(3, 1.25 * radius),
                                   rgba=np.array([0.1, 0.8, 0.1, 0.6]), type=mujoco.mjtGeom.mjGEOM_SPHERE)
-            if state is not None:  # subgoal = f(s_t) + g_t, the absolute point the low level is sent to
-                subgoal = np.asarray(state.position[0]) + np.asarray(state.goal[0])
-                viewer.add_marker(pos=np.array([*subgoal[:2], radius]), size=np.full(3, radius),
+            if state is not None:  # f(s_t) + g_t (HRL2E, HIRO) or HAC's subgoal: where the low level is sent
+                viewer.add_marker(pos=marker_position(absolute_subgoal(state), radius), size=np.full(3, radius),
                                   rgba=np.array([0.9, 0.1, 0.1, 0.8]), type=mujoco.mjtGeom.mjGEOM_SPHERE)
             frames.append(env.render())
             progress.update()
