@@ -16,9 +16,10 @@ overrides, --tensorboard-log, --save-freq, -optimize, ...). What this launcher a
   --eval-freq steps, with --eval-episodes episodes each;
 - --eval-protocol (hrl2e, the default, or hiro; see sb3_hrl2e.common.evaluation) sets the
   periodic evaluation's env up on our tasks (horizon; whether success ends the episode), under any
-  --eval-env-kwargs given; on the paper's tasks (hrl2e/AntMazeHRL2E-v0, hrl2e/AntPush-v0)
-  evaluation defaults to the HRL2E paper's 20 episodes every 1e4 steps (hrl2e/AntCorridor-v0: 10),
-  and HRL2E and HIRO are also scored under authors-replan (evaluations_authors-replan.npz);
+  --eval-env-kwargs given; on the paper's tasks (hrl2e/AntMazeHRL2E-v0, hrl2e/AntPush-v0) and on
+  hrl2e/AntFall-v0, which the authors' code also runs, evaluation defaults to the HRL2E paper's 20
+  episodes every 1e4 steps (hrl2e/AntCorridor-v0: 10), and HRL2E and HIRO are also scored under
+  authors-replan (evaluations_authors-replan.npz);
 - no evaluation runs before learning_starts; each records the closest distance to the target;
 - with --save-replay-buffer, every --save-freq checkpoint also writes the replay buffers to
   replay_buffer.pkl in the run folder, so -i <run>/rl_model_<n>_steps.zip continues a run that
@@ -36,12 +37,16 @@ from typing import Any, Callable, Optional, Sequence
 DEFAULT_ENV = "hrl2e/AntMaze-v0"
 # HRL2E paper Sec. V-A: "we evaluate methods every 1e4 steps, and in each evaluation ... twenty times"
 PAPER_TASKS = ("hrl2e/AntMazeHRL2E-v0", "hrl2e/AntPush-v0")
+# The tasks run with the authors' protocol: the paper's, and AntFall, which their code also builds and
+# evaluates the same way (qin-you/HRL2E 8bc8424: train_param_hiro.csv row 2, evaluation_interval 1e4;
+# hiro.py evaluate(), 4 x 5 episodes).
+AUTHORS_TASKS = PAPER_TASKS + ("hrl2e/AntFall-v0",)
 PAPER_EVALUATION = {"--eval-freq": "10000", "--eval-episodes": "20"}
 # hrl2e/AntCorridor-v0, the diagnostic task: 10 episodes every 1e4 steps
-TASK_EVALUATION = {**{task: PAPER_EVALUATION for task in PAPER_TASKS},
+TASK_EVALUATION = {**{task: PAPER_EVALUATION for task in AUTHORS_TASKS},
                    "hrl2e/AntCorridor-v0": {"--eval-freq": "10000", "--eval-episodes": "10"}}
 ZOO_PROTOCOLS = ("hrl2e", "hiro")
-# On the paper's tasks HRL2E and HIRO are also scored by the authors' evaluate(), which produced Fig. 3.
+# On the authors' tasks HRL2E and HIRO are also scored by the authors' evaluate(), which produced Fig. 3.
 AUTHORS_PROTOCOL = "authors-replan"
 REPLANNING_ALGOS = ("hrl2e", "hiro")
 
@@ -61,7 +66,7 @@ def _pre_parser() -> argparse.ArgumentParser:
 def evaluation_argv(env_id: str, protocol: str, eval_env_kwargs: Sequence[str], rest: Sequence[str]) -> list[str]:
     """The zoo's evaluation options for ``protocol`` on ``env_id``: the protocol's env kwargs before
     the user's ``--eval-env-kwargs`` (the last value of a key wins), and the task's frequency and
-    episode count (:data:`TASK_EVALUATION`: the paper's on :data:`PAPER_TASKS`) unless given."""
+    episode count (:data:`TASK_EVALUATION`: the paper's on :data:`AUTHORS_TASKS`) unless given."""
     from sb3_hrl2e.common.evaluation import protocol_env_kwargs
 
     if protocol not in ZOO_PROTOCOLS:
@@ -79,9 +84,9 @@ def evaluation_argv(env_id: str, protocol: str, eval_env_kwargs: Sequence[str], 
 
 
 def eval_protocols(algo: str, env_id: str, primary: str) -> tuple[str, ...]:
-    """The protocols of the periodic evaluation, ``primary`` first: on the paper's tasks HRL2E and
-    HIRO are also scored under ``authors-replan`` (the authors' ``evaluate()``)."""
-    if env_id in PAPER_TASKS and algo in REPLANNING_ALGOS and primary != AUTHORS_PROTOCOL:
+    """The protocols of the periodic evaluation, ``primary`` first: on :data:`AUTHORS_TASKS` HRL2E
+    and HIRO are also scored under ``authors-replan`` (the authors' ``evaluate()``)."""
+    if env_id in AUTHORS_TASKS and algo in REPLANNING_ALGOS and primary != AUTHORS_PROTOCOL:
         return (primary, AUTHORS_PROTOCOL)
     return (primary,)
 

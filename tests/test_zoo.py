@@ -3,6 +3,7 @@ and bad algorithms, envs and keys fail with messages naming the accepted values.
 
 import json
 
+import numpy as np
 import pytest
 import yaml
 
@@ -56,7 +57,7 @@ AUTHORS_SHARED = {
 }
 
 
-@pytest.mark.parametrize("env_id", ["hrl2e/AntMazeHRL2E-v0", "hrl2e/AntPush-v0"])
+@pytest.mark.parametrize("env_id", ["hrl2e/AntMazeHRL2E-v0", "hrl2e/AntPush-v0", "hrl2e/AntFall-v0"])
 def test_paper_tasks_use_the_authors_protocol_with_shared_settings(env_id):
     entries = {algo: zoo.load_config(zoo.config_path(algo))[env_id] for algo in zoo.ALGORITHMS}
     for algo, entry in entries.items():
@@ -72,6 +73,30 @@ def test_paper_tasks_use_the_authors_protocol_with_shared_settings(env_id):
     assert hrl2e["n_low_level_policies"] == 3 and entries["hiro"]["n_low_level_policies"] == 1
     assert (hrl2e["gate_epsilon"], hrl2e["gate_learning_starts"], hrl2e["gate_train_freq"]) == (0.5, 10_000, 30)
     assert hrl2e["gate_learning_rate"] == pytest.approx(1e-4) and hrl2e["gate_input"] == "position"
+
+
+@pytest.mark.parametrize("algo", sorted(zoo.ALGORITHMS))
+def test_antfall_entries_train_200_steps_with_three_dimensional_goals(algo):
+    """Each algorithm's hrl2e/AntFall-v0 entry (tiny nets, learning from step 100) trains 200 steps on
+    the (x, y, z) goal space with AntFall's per-dimension bound (10, 10, 0.5)."""
+    entry = zoo.load_config(zoo.config_path(algo))["hrl2e/AntFall-v0"]
+    gates = {"gate_learning_starts": 150, "gate_batch_size": 16} if algo in ("hrl2e", "hiro") else {}
+    model = zoo.build_model(algo, "hrl2e/AntFall-v0", entry, **TINY, learning_starts=100, batch_size=16, **gates)
+    assert model.goal_indices == [0, 1, 2] and model.goal_bound == [10.0, 10.0, 0.5]
+    model.learn(200)
+    assert model.num_timesteps == 200 and model._n_updates == 100
+    logged = model.logger.name_to_value
+    assert np.isfinite(logged["train/low/critic_loss"]) and np.isfinite(logged["train/high/critic_loss"])
+    if algo == "hac":
+        low, high = model.subgoal_range
+        np.testing.assert_allclose([low, high], [[-4.0, -4.0, -0.5], [12.0, 28.0, 5.0]])
+        assert model.end_goal == [0.0, 27.0, 4.5]
+        assert model.high_level_replay_buffer.actions.shape[-1] == 3
+    else:
+        goals = model.high_level_replay_buffer.goals[: model.high_level_replay_buffer.size()]
+        assert goals.shape == (20, 3) and np.abs(goals).max() <= 1.0  # normalised by (10, 10, 0.5)
+        if algo == "hrl2e":
+            assert model.policy.gates.input_dim == 3 + 3  # G_k(f(s), g): position and goal in 3-D
 
 
 def test_hiro_maze_entries_keep_the_paper_budget():

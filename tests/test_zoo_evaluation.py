@@ -17,7 +17,7 @@ def _option(argv, flag):
 
 
 def test_paper_tasks_evaluate_with_the_hrl2e_protocol_every_1e4_steps_by_default():
-    for env in ("AntMazeHRL2E", "AntPush"):
+    for env in ("AntMazeHRL2E", "AntPush", "AntFall"):
         argv = train.zoo_argv(["--algo", "hrl2e", "--env", env])
         assert _option(argv, "--eval-freq") == ["10000"] and _option(argv, "--eval-episodes") == ["20"]
         assert _option(argv, "--eval-env-kwargs") == ["terminate_on_success:True"]  # the task's 1500 / 1000 steps
@@ -94,8 +94,10 @@ def test_paper_task_evaluates_both_protocols_from_learning_starts_with_the_close
     assert (run / "best_model.zip").is_file()
 
 
-def test_only_hrl2e_and_hiro_on_the_paper_tasks_add_the_authors_protocol():
+def test_only_hrl2e_and_hiro_on_the_authors_tasks_add_the_authors_protocol():
     assert train.eval_protocols("hrl2e", "hrl2e/AntPush-v0", "hrl2e") == ("hrl2e", "authors-replan")
+    assert train.eval_protocols("hrl2e", "hrl2e/AntFall-v0", "hrl2e") == ("hrl2e", "authors-replan")
+    assert train.eval_protocols("hac", "hrl2e/AntFall-v0", "hrl2e") == ("hrl2e",)
     assert train.eval_protocols("hiro", "hrl2e/AntMazeHRL2E-v0", "hiro") == ("hiro", "authors-replan")
     assert train.eval_protocols("hac", "hrl2e/AntMazeHRL2E-v0", "hrl2e") == ("hrl2e",)
     assert train.eval_protocols("hrl2e", "hrl2e/AntMaze-v0", "hrl2e") == ("hrl2e",)

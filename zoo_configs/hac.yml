@@ -40,6 +40,12 @@ hrl2e/AntMazeHRL2E-v0: &authors
 hrl2e/AntPush-v0:
   <<: *authors
 
+# HIRO's AntFall (target (0, 27, 4.5), 1000-step episodes, goal space (x, y, z)) with the same shared
+# settings. Subgoals are absolute (x, y, z) in [-4, 12] x [-4, 28] x [-0.5, 5] (default_subgoal_range),
+# reached within 1.5 in 3-D; the subgoal noise is relative to each dimension's half-range.
+hrl2e/AntFall-v0:
+  <<: *authors
+
 # gymnasium-robotics mazes: the end goal is the episode's desired goal; success within 0.45
 AntMaze_UMaze-v5: &robotics_maze
   <<: *hiro_ant

@@ -58,6 +58,14 @@ hrl2e/AntMazeHRL2E-v0: &authors
 hrl2e/AntPush-v0:
   <<: *authors
 
+# HIRO's AntFall (target (0, 27, 4.5), 1000-step episodes, goals (x, y, z) with bound (10, 10, 0.5)),
+# as the authors run it: train_param_hiro.csv row 2 is row 1 (AntPush) with goal_dim 3, so the
+# authors' protocol above. Noise is relative to each goal dimension's bound: exploration std 3 in x
+# and y, 0.15 in z (deviation: their expl_noise_std_h 3 is absolute in every dimension, which
+# saturates z's +-0.5 range; likewise their target smoothing std 0.2, clip 0.5).
+hrl2e/AntFall-v0:
+  <<: *authors
+
 # A diagnostic task (not a paper task): the target straight ahead along the open corridor; the
 # authors' preset, 1e5 random steps + 1.5e5 learning steps, evaluated 10 x 500 steps every 1e4 steps
 hrl2e/AntCorridor-v0:
