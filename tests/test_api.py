@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from stable_baselines3.common.vec_env import DummyVecEnv
 
-import envs  # noqa: F401  registers hrl2e/AntMaze-v0 and hrl2e/AntPush-v0
+import envs  # noqa: F401  registers hrl2e/AntMaze-v0, hrl2e/AntPush-v0, hrl2e/AntFall-v0
 from sb3_hrl2e import HIRO, HRL2E, Gates, HighLevelTD3, LowLevelEnsemble
 from sb3_hrl2e.common.wrappers import GoalConditionedAntWrapper
 from tests.toy_env import PointEnv
@@ -18,6 +18,18 @@ def test_env_by_name(env):
     model = HRL2E(env, **SMALL)
     assert model.observation_space.shape == (30,) and model.action_space.shape == (8,)
     assert model.goal_indices == [0, 1] and model.goal_bound == [10.0, 10.0]
+
+
+@pytest.mark.parametrize("wrapped", [True, False])
+def test_antfall_gives_a_three_dimensional_goal_spec(wrapped):
+    """Through the wrapper or straight from the unwrapped env's ``subgoal_bound`` (a tuple there; a
+    number on the planar tasks, which still works)."""
+    env = "AntFall" if wrapped else DummyVecEnv([lambda: gym.make("hrl2e/AntFall-v0")])
+    model = HRL2E(env, **SMALL)
+    assert model.goal_indices == [0, 1, 2] and model.goal_bound == [10.0, 10.0, 0.5]
+    np.testing.assert_allclose(model.policy.goal_scale.numpy(), [10.0, 10.0, 0.5])
+    planar = DummyVecEnv([lambda: gym.make("hrl2e/AntMaze-v0")])
+    assert HIRO(planar, **SMALL).goal_bound == [10.0, 10.0]
 
 
 def test_env_as_gym_env_vecenv_and_keywords():

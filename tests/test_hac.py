@@ -165,7 +165,7 @@ def test_hac_learns_to_reach_the_target():
     assert rates[0] == 0.0 and max(rates) >= 0.8, rates  # seed 0, measured here: 0.0 untrained, 1.0 after 3000 steps
 
 
-@pytest.mark.parametrize("env", ["AntMaze", "AntPush"])
+@pytest.mark.parametrize("env", ["AntMaze", "AntPush", "AntFall"])
 def test_learn_on_ant_tasks(env):
     model = HAC(env, learning_starts=100, batch_size=16, policy_kwargs=dict(net_arch=[32, 32]), seed=0)
     model.learn(300)
@@ -174,9 +174,12 @@ def test_learn_on_ant_tasks(env):
     for key in ("train/low/critic_loss", "train/low/actor_loss", "train/high/critic_loss", "rollout/subgoal_success_rate"):
         assert key in logged, key
     low, high = model.subgoal_range
-    expected = {"AntMaze": ([-4, -4], [20, 20]), "AntPush": ([-12, -4], [12, 20])}[env]
+    expected = {"AntMaze": ([-4, -4], [20, 20]), "AntPush": ([-12, -4], [12, 20]),
+                # AntFall: the cells in (x, y); z from the ground (0) to the target's 4.5, widened by the bound 0.5
+                "AntFall": ([-4, -4, -0.5], [12, 28, 5.0])}[env]
     np.testing.assert_allclose([low, high], expected)
-    assert model.end_goal == {"AntMaze": [0.0, 16.0], "AntPush": [0.0, 19.0]}[env] and model.end_goal_threshold == 5.0
+    end_goal = {"AntMaze": [0.0, 16.0], "AntPush": [0.0, 19.0], "AntFall": [0.0, 27.0, 4.5]}[env]
+    assert model.end_goal == end_goal and model.end_goal_threshold == 5.0
 
 
 def test_top_level_q_bound_follows_the_horizon_and_leaves_far_states_unclipped():

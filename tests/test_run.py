@@ -5,7 +5,7 @@ import pytest
 from sb3_hrl2e import HIRO, HRL2E
 
 
-@pytest.mark.parametrize("env", ["AntMaze", "AntPush"])
+@pytest.mark.parametrize("env", ["AntMaze", "AntPush", "AntFall"])
 @pytest.mark.parametrize("algo", [HRL2E, HIRO])
 def test_learn_on_ant_tasks(algo, env):
     model = algo(env, learning_starts=100, gate_learning_starts=150, batch_size=16, gate_batch_size=16,
