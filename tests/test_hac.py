@@ -77,6 +77,22 @@ def test_reached_tested_subgoal_and_end_goal_give_no_penalty():
     assert_transition(seg, S[0], [2, 0], 0.0, S[2], END_GOAL, 0.0)  # the env reports success: 0, no bootstrap
 
 
+def test_subgoal_test_and_hindsight_in_three_dimensions():
+    """AntFall's goal space (x, y, z), threshold 1.5: a tested subgoal right under the ant's (x, y)
+    but 2.6 lower (down in the chasm) is missed, penalty -H; the hindsight action is the 3-D
+    position reached, and the bottom level's reward counts z too."""
+    idx = (0, 1, 2)
+    start, end = np.array([0.0, 0.0, 4.6, 0.0]), np.array([1.0, 2.0, 4.6, 0.1])  # states (x, y, z, t)
+    below, level = np.array([1.0, 2.0, 2.0]), np.array([1.0, 2.5, 4.0])  # 2.6 away in z; 0.78 away
+    end_goal = np.array([0.0, 27.0, 4.5])
+    seg, test = high_level_segment_transitions(start, below, end, end_goal, False, True, idx, 1.5, H, GAMMA)
+    assert_transition(seg, start, [1.0, 2.0, 4.6], -1.0, end, end_goal, GAMMA)
+    assert_transition(test, start, below, -float(H), end, end_goal, 0.0)
+    assert high_level_segment_transitions(start, level, end, end_goal, False, True, idx, 1.5, H, GAMMA)[1] is None
+    (low,) = low_level_action_transitions(np.stack([start, end]), np.zeros((1, 8)), below, idx, 1.5, GAMMA)
+    assert low.reward == -1.0 and low.discount == GAMMA  # missed: the planar distance alone would be 0
+
+
 def test_hindsight_indices_include_the_final_state():
     rng = np.random.default_rng(0)
     for n in (1, 2, 7):
