@@ -112,14 +112,15 @@ def _add_box(spec: mujoco.MjSpec, name: str, xy, half_size: float, bottom: float
 def _add_block(spec: mujoco.MjSpec, name: str, xy, half_size: float, bottom: float, axes: tuple[str, ...]) -> None:
     """Add a movable box body resting at z = ``bottom`` at ``xy`` (shape (2,)), sliding along ``axes``.
 
-    ``("x", "y")``: the AntPush block, a full cell, unlimited joints. ``("y", "z")``: the falling
-    block, 0.99 of a cell, y limited to one cell either way and z to ``[-bottom, 0]`` (down to the
-    ground), as ``maze_env.py`` lines 161-199.
+    ``("x", "y")``: the AntPush block, a full cell, unlimited joints. With ``"z"`` (AntFall's
+    ``("y", "z")``) a falling block: 0.99 of a cell, x and y limited to one cell either way and z
+    to ``[-bottom, 0]`` (down to the ground), as ``maze_env.py`` lines 161-199.
     """
     half_height = WALL_HEIGHT / 2
     falling = "z" in axes
     body = spec.worldbody.add_body(name=name, pos=[xy[0], xy[1], bottom + half_height])
-    falling_range = {"y": [-2 * half_size, 2 * half_size], "z": [-bottom, 0.0]}
+    cell = 2 * half_size
+    falling_range = {"x": [-cell, cell], "y": [-cell, cell], "z": [-bottom, 0.0]}
     for axis_name in axes:
         joint = body.add_joint(
             name=f"{name}_{axis_name}",
