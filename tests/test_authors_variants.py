@@ -162,7 +162,7 @@ def test_target_noise_draw_reaches_both_levels():
 
 
 @pytest.mark.parametrize("algo", ["hrl2e", "hiro"])
-@pytest.mark.parametrize("env_id", ["hrl2e/AntMazeHRL2E-v0", "hrl2e/AntPush-v0", "hrl2e/AntCorridor-v0"])
+@pytest.mark.parametrize("env_id", ["hrl2e/AntMazeHRL2E-v0", "hrl2e/AntPush-v0", "hrl2e/AntFall-v0", "hrl2e/AntCorridor-v0"])
 def test_paper_presets_use_the_authors_variants(algo, env_id):
     entry = load_config(config_path(algo))[env_id]
     assert entry["correction_variant"] == "authors"
