@@ -77,6 +77,22 @@ def test_reached_tested_subgoal_and_end_goal_give_no_penalty():
     assert_transition(seg, S[0], [2, 0], 0.0, S[2], END_GOAL, 0.0)  # the env reports success: 0, no bootstrap
 
 
+def test_subgoal_test_and_hindsight_in_three_dimensions():
+    """AntFall's goal space (x, y, z), threshold 1.5: a tested subgoal right under the ant's (x, y)
+    but 2.6 lower (down in the chasm) is missed, penalty -H; the hindsight action is the 3-D
+    position reached, and the bottom level's reward counts z too."""
+    idx = (0, 1, 2)
+    start, end = np.array([0.0, 0.0, 4.6, 0.0]), np.array([1.0, 2.0, 4.6, 0.1])  # states (x, y, z, t)
+    below, level = np.array([1.0, 2.0, 2.0]), np.array([1.0, 2.5, 4.0])  # 2.6 away in z; 0.78 away
+    end_goal = np.array([0.0, 27.0, 4.5])
+    seg, test = high_level_segment_transitions(start, below, end, end_goal, False, True, idx, 1.5, H, GAMMA)
+    assert_transition(seg, start, [1.0, 2.0, 4.6], -1.0, end, end_goal, GAMMA)
+    assert_transition(test, start, below, -float(H), end, end_goal, 0.0)
+    assert high_level_segment_transitions(start, level, end, end_goal, False, True, idx, 1.5, H, GAMMA)[1] is None
+    (low,) = low_level_action_transitions(np.stack([start, end]), np.zeros((1, 8)), below, idx, 1.5, GAMMA)
+    assert low.reward == -1.0 and low.discount == GAMMA  # missed: the planar distance alone would be 0
+
+
 def test_hindsight_indices_include_the_final_state():
     rng = np.random.default_rng(0)
     for n in (1, 2, 7):
@@ -165,7 +181,7 @@ def test_hac_learns_to_reach_the_target():
     assert rates[0] == 0.0 and max(rates) >= 0.8, rates  # seed 0, measured here: 0.0 untrained, 1.0 after 3000 steps
 
 
-@pytest.mark.parametrize("env", ["AntMaze", "AntPush"])
+@pytest.mark.parametrize("env", ["AntMaze", "AntPush", "AntFall"])
 def test_learn_on_ant_tasks(env):
     model = HAC(env, learning_starts=100, batch_size=16, policy_kwargs=dict(net_arch=[32, 32]), seed=0)
     model.learn(300)
@@ -174,9 +190,12 @@ def test_learn_on_ant_tasks(env):
     for key in ("train/low/critic_loss", "train/low/actor_loss", "train/high/critic_loss", "rollout/subgoal_success_rate"):
         assert key in logged, key
     low, high = model.subgoal_range
-    expected = {"AntMaze": ([-4, -4], [20, 20]), "AntPush": ([-12, -4], [12, 20])}[env]
+    expected = {"AntMaze": ([-4, -4], [20, 20]), "AntPush": ([-12, -4], [12, 20]),
+                # AntFall: the cells in (x, y); z from the ground (0) to the target's 4.5, widened by the bound 0.5
+                "AntFall": ([-4, -4, -0.5], [12, 28, 5.0])}[env]
     np.testing.assert_allclose([low, high], expected)
-    assert model.end_goal == {"AntMaze": [0.0, 16.0], "AntPush": [0.0, 19.0]}[env] and model.end_goal_threshold == 5.0
+    end_goal = {"AntMaze": [0.0, 16.0], "AntPush": [0.0, 19.0], "AntFall": [0.0, 27.0, 4.5]}[env]
+    assert model.end_goal == end_goal and model.end_goal_threshold == 5.0
 
 
 def test_top_level_q_bound_follows_the_horizon_and_leaves_far_states_unclipped():
