@@ -69,9 +69,10 @@ def continued_from(run: str | os.PathLike) -> Optional[Path]:
 
 
 def evaluation_history(run: str | os.PathLike, protocol: Optional[str] = None) -> dict[str, np.ndarray]:
-    """``timesteps`` (E,), ``successes`` (E, episodes) and ``results`` (E, episodes) of a run
-    together with the runs it continues: the earlier run's evaluations before the first of this
-    one, then this one's (a killed run's evaluations after its checkpoint are superseded).
+    """``timesteps`` (E,), ``successes`` (E, episodes) and ``results`` (E, episodes) of a run, and
+    ``closest_distances`` (E, episodes) where every log of it has them, together with the runs it
+    continues: the earlier run's evaluations before the first of this one, then this one's (a
+    killed run's evaluations after its checkpoint are superseded).
 
     :raises ValueError: when a log has no ``successes`` (the env reported no ``is_success``)
     :raises FileNotFoundError: when the run has no evaluations under ``protocol``
@@ -82,13 +83,13 @@ def evaluation_history(run: str | os.PathLike, protocol: Optional[str] = None) -
     with np.load(path) as data:
         if "successes" not in data or data["successes"].size == 0:
             raise ValueError(f"{path} has no 'successes': the env must report info['is_success']")
-        history = {key: data[key] for key in ("timesteps", "successes", "results")}
+        history = {key: data[key] for key in ("timesteps", "successes", "results", "closest_distances") if key in data}
     parent = continued_from(run)
     if parent is None:
         return history
     earlier = evaluation_history(parent, protocol)
     keep = earlier["timesteps"] < history["timesteps"][0]
-    return {key: np.concatenate([earlier[key][keep], history[key]]) for key in history}
+    return {key: np.concatenate([earlier[key][keep], history[key]]) for key in history if key in earlier}
 
 
 def final_runs(folder: str | os.PathLike, algo: str, env_id: str) -> list[Path]:
