@@ -81,20 +81,23 @@ SAFE_HELP = ("load the agent without unpickling anything from it (the default: t
              "that safe loading refuses (a custom schedule or policy class)")
 
 
-def load_model(path: str | os.PathLike, algo: Optional[str] = None, safe: bool = True):
+def load_model(path: str | os.PathLike, algo: Optional[str] = None, safe: bool = True, env: Optional[str] = None):
     """``(algo, model)`` of a saved ``.zip``; ``algo`` defaults to the one in its zoo folder path.
 
     :param safe: ``load(..., safe=True)``, which runs no code from the file (the default of every
         command: who wrote a file cannot be told from where it lies, and evaluating, watching or
         drawing an agent loses nothing by it)
+    :param env: the task's env id, given to a safe load to rebuild what older files pickled
     """
     from sb3_hrl2e import zoo
+    from sb3_hrl2e.common.wrappers import make_goal_conditioned_env
 
     path = Path(path)
     if not path.is_file():
         raise ValueError(f"no model file {path}")
     algo = algo or _infer_algo(path)
-    return algo, zoo.check_algo(algo).load(path, device="cpu", safe=safe)
+    task = {"env": make_goal_conditioned_env(env)} if safe and env else {}
+    return algo, zoo.check_algo(algo).load(path, device="cpu", safe=safe, **task)
 
 
 def evaluate(path: str | os.PathLike, algo: Optional[str] = None, env: Optional[str] = None, n_episodes: int = 20,
@@ -108,8 +111,8 @@ def evaluate(path: str | os.PathLike, algo: Optional[str] = None, env: Optional[
     get_protocol(protocol)
 
     path = Path(path)
-    algo, model = load_model(path, algo, safe)
     env = env or _infer_env(path)
+    algo, model = load_model(path, algo, safe, env)
     eval_env = make_evaluation_env(env, protocol, **({"max_episode_steps": max_episode_steps} if max_episode_steps else {}))
     horizon = eval_env.spec.max_episode_steps if eval_env.spec else None
     result = evaluate_success(model, eval_env, n_episodes=n_episodes, seed=seed, deterministic=True, protocol=protocol)
@@ -135,8 +138,8 @@ def video(path: str | os.PathLike, out: str, algo: Optional[str] = None, env: Op
     from sb3_hrl2e.video import count_frames, record_episode
 
     path = Path(path)
-    algo, model = load_model(path, algo, safe)
     env = env or _infer_env(path)
+    algo, model = load_model(path, algo, safe, env)
     from sb3_hrl2e.common.evaluation import make_evaluation_env
 
     render_env = make_evaluation_env(env, "hiro", max_episode_steps=n_steps, render_mode="rgb_array")
@@ -175,8 +178,8 @@ def trajectories(path: str | os.PathLike, out: str, algo: Optional[str] = None, 
     path = Path(path)
     if path.is_dir():
         path = checkpoint_in(path, step)
-    algo, model = load_model(path, algo, safe)
     env = env or _infer_env(path)
+    algo, model = load_model(path, algo, safe, env)
     eval_env = make_evaluation_env(env, protocol, **({"max_episode_steps": max_episode_steps} if max_episode_steps else {}))
     if not hasattr(eval_env.unwrapped, "maze_map"):
         raise ValueError(f"trajectories draws the ant tasks' maps ({env} has no maze_map)")

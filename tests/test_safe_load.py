@@ -93,6 +93,18 @@ def test_fields_only_unpickling_could_restore_are_refused_by_name(saved, tmp_pat
     assert not marker.exists()
 
 
+def test_the_zoos_constant_schedules_load_as_their_value(saved, tmp_path):
+    """rl-baselines3-zoo turns a config's learning_rate into a ConstantSchedule, pickled with its readable val."""
+    from stable_baselines3.common.utils import ConstantSchedule
+
+    model, path = saved[HRL2E]
+    marker = tmp_path / "marker"
+    zoo_like = {**pickled(CreatesMarker(marker)), ":type:": str(ConstantSchedule), "val": 0.001}
+    loaded = HRL2E.load(craft(path, tmp_path / "crafted.zip", {"learning_rate": zoo_like}), safe=True)
+    assert loaded.learning_rate == 0.001 and loaded.lr_schedule(0.5) == 0.001 and not marker.exists()
+    np.testing.assert_array_equal(deterministic_actions(loaded), deterministic_actions(model))
+
+
 def test_summarised_bounds_are_refused(saved, tmp_path):
     _, path = saved[HRL2E]
     data = json.loads(zipfile.ZipFile(path).read("data"))
@@ -117,7 +129,7 @@ def test_safe_load_acts_like_a_normal_load_and_keeps_learning(saved, cls):
 @pytest.mark.parametrize("name, cls", [("hrl2e", HRL2E), ("hiro", HIRO)])
 def test_zips_of_version_0_1_0_load_safely_with_their_env_or_are_refused(name, cls):
     path = FIXTURES / f"{name}_point.zip"
-    with pytest.raises(UnsafeFieldError, match="field 'goal_bound'.*0.1 pickled it; pass env="):
+    with pytest.raises(UnsafeFieldError, match="field 'goal_bound'.*before safe loading pickled it; pass env="):
         cls.load(path, safe=True)
     model = cls.load(path, env=PointEnv(), safe=True)
     np.testing.assert_allclose(deterministic_actions(model, n_steps=60), np.load(FIXTURES / f"{name}_point_actions.npy"),

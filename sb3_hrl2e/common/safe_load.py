@@ -17,11 +17,13 @@ What is rebuilt, key by key:
   summarised array, printed with ``...``, is refused); other space types are refused (our agents'
   spaces are always ``Box``: the goal-conditioned wrapper flattens gymnasium-robotics' ``Dict``
   observations);
-- ``lr_schedule``: a constant schedule of the readable number ``learning_rate`` (a schedule given
-  as a function is pickled under ``learning_rate`` too, and refused);
+- ``learning_rate``: a number is stored readable; a ``ConstantSchedule`` (what rl-baselines3-zoo
+  turns every number of a config into) is rebuilt as its readable ``val``; any other schedule
+  given as a function is refused;
+- ``lr_schedule``: a constant schedule of that learning rate (``_setup_model`` builds it again);
 - ``train_freq``: one update per step, as our algorithms always train;
-- ``goal_bound``: files of sb3-hrl2e 0.1 pickled this list of floats; it is rebuilt from ``env``
-  when one is given, else refused;
+- ``goal_bound``: files saved before safe loading existed pickled this list of numpy floats; it
+  is rebuilt from ``env`` when one is given, else refused;
 - runtime state that no readable field describes: ``_last_obs``, ``_last_episode_starts``,
   ``ep_info_buffer``, ``ep_success_buffer`` (``None``: the next ``learn`` starts a new episode and
   new statistics windows) and ``_member_counts`` (zeros; it is reset at every ``learn`` anyway).
@@ -42,6 +44,7 @@ import numpy as np
 from stable_baselines3.common.type_aliases import TrainFreq, TrainFrequencyUnit
 
 SERIALIZED = ":serialized:"
+CONSTANT_SCHEDULE = "<class 'stable_baselines3.common.utils.ConstantSchedule'>"
 #: runtime state restored as "nothing yet": the next ``learn`` starts it afresh
 RUNTIME_STATE = ("_last_obs", "_last_episode_starts", "ep_info_buffer", "ep_success_buffer")
 
@@ -103,12 +106,22 @@ def _constant(rate: float):
     return lambda _: rate
 
 
+def _learning_rate(stored: Any) -> Optional[float]:
+    """The constant learning rate a ``data`` value stands for: a number, or a pickled
+    ``ConstantSchedule`` with its readable ``val``; ``None`` for anything else."""
+    if isinstance(stored, dict) and stored.get(":type:") == CONSTANT_SCHEDULE:
+        stored = stored.get("val")
+    if isinstance(stored, (int, float)) and not isinstance(stored, bool):
+        return float(stored)
+    return None
+
+
 def _goal_bound(path: Any, env: Any) -> list[float]:
-    """``goal_bound`` of a 0.1 file, from the env the agent is loaded with."""
+    """``goal_bound`` of an older file, from the env the agent is loaded with."""
     from sb3_hrl2e.common.base import goal_spec
 
     if env is None:
-        raise UnsafeFieldError(path, "goal_bound", "sb3-hrl2e 0.1 pickled it; pass env=... to rebuild it from the task")
+        raise UnsafeFieldError(path, "goal_bound", "files saved before safe loading pickled it; pass env=... to rebuild it from the task")
     return goal_spec(env)[2]
 
 
@@ -133,11 +146,11 @@ def readable_objects(path: Any, algorithm: type, env: Any = None, custom_objects
             rebuilt[field] = policy
         elif field in ("observation_space", "action_space"):
             rebuilt[field] = _box(path, field, stored)
-        elif field == "lr_schedule":
-            rate = given.get("learning_rate", data.get("learning_rate"))
-            if not isinstance(rate, (int, float)) or isinstance(rate, bool):
+        elif field in ("learning_rate", "lr_schedule"):
+            rate = _learning_rate(given.get("learning_rate", data.get("learning_rate")))
+            if rate is None:
                 raise UnsafeFieldError(path, "learning_rate", "a schedule given as a function")
-            rebuilt[field] = _constant(float(rate))
+            rebuilt[field] = rate if field == "learning_rate" else _constant(rate)
         elif field == "train_freq":
             rebuilt[field] = TrainFreq(1, TrainFrequencyUnit.STEP)
         elif field == "goal_bound":

@@ -1,0 +1,109 @@
+"""What an agent of the Fig. 3 experiment does: its training statistics over the run, and the goals
+and members its final policy uses.
+
+    python scripts/fig3_diagnostics.py --log /tmp/fig3-runs/hrl2e_s1.log --agent /tmp/fig3-runs/hrl2e/<run>/<env>.zip \\
+        --env AntMazeHRL2E --out docs/results/fig3/hrl2e_seed1
+
+- ``<out>_train.csv``: from the training run's console log (SB3's table, printed every
+  ``log_interval`` episodes), one row per table: ``step`` and every ``train/`` and ``rollout/`` value
+  (``low/member_<k>_chosen``: share of segments each member ran; ``gates/loss`` (Eq. 15);
+  ``high/correction_changed``: share of high-level samples whose goal the off-policy correction
+  replaced (Eq. 10/11); ``rollout/low_level_intrinsic_return`` (Eq. 8)).
+- ``<out>_goals.json``: the final agent's goals over ``--episodes`` deterministic episodes under the
+  ``hrl2e`` protocol: the mean of ``|g_i| / bound_i`` per goal dimension, the share of goals with a
+  coordinate at its bound (within 1 %), and the share of segments each member ran.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import re
+from pathlib import Path
+
+import numpy as np
+
+ROW = re.compile(r"^\|\s+(\S+)\s+\|\s+(\S+)\s+\|$")
+SECTION = re.compile(r"^\|\s(\S+)/\s+\|\s+\|$")
+
+
+def training_table(log: Path) -> list[dict[str, float]]:
+    """One dict per SB3 console table of ``log`` (``section/key`` -> value)."""
+    tables, current, section = [], {}, ""
+    for line in log.read_text().splitlines():
+        if line.startswith("-----"):
+            if "time/total_timesteps" in current:
+                tables.append(current)
+            current = {}
+        elif match := SECTION.match(line):
+            section = match.group(1)
+        elif match := ROW.match(line):
+            try:
+                current[f"{section}/{match.group(1)}"] = float(match.group(2))
+            except ValueError:
+                pass
+    return tables
+
+
+def write_training_csv(tables: list[dict[str, float]], path: Path) -> None:
+    keys = sorted({k for t in tables for k in t if k.startswith(("train/", "rollout/"))})
+    with open(path, "w", newline="") as f:
+        writer = csv.writer(f)
+        writer.writerow(["step", *keys])
+        for table in tables:
+            writer.writerow([int(table["time/total_timesteps"]), *[table.get(k, "") for k in keys]])
+    print(f"wrote {path} ({len(tables)} rows)")
+
+
+def goal_statistics(agent: Path, env_id: str, episodes: int, seed: int) -> dict:
+    """Relative goals issued and members chosen by the deterministic policy of ``agent``."""
+    from sb3_hrl2e.cli import load_model
+    from sb3_hrl2e.common.evaluation import make_evaluation_env
+
+    _, model = load_model(agent, env=env_id)
+    env = make_evaluation_env(env_id, "hrl2e")
+    bound = np.asarray(model.goal_bound, dtype=float)
+    goals, members = [], []
+    for episode in range(episodes):
+        obs, _ = env.reset(seed=seed + episode)
+        state, start, done = None, np.ones(1, dtype=bool), False
+        while not done:
+            action, state = model.predict(obs[None], state=state, episode_start=start, deterministic=True)
+            if int(state.steps_left[0]) == model.c - 1:  # a goal was issued at this step
+                goals.append(np.asarray(state.goal[0], dtype=float))
+                members.append(int(state.member[0]))
+            start = np.zeros(1, dtype=bool)
+            obs, _, terminated, truncated, info = env.step(action[0])
+            done = terminated or truncated or bool(info.get("is_success"))
+    env.close()
+    relative = np.abs(np.array(goals)) / bound
+    counts = np.bincount(members, minlength=model.n_low_level_policies)
+    return {
+        "agent": str(agent), "episodes": episodes, "goals": len(goals), "bound": bound.tolist(),
+        "mean_abs_goal_over_bound": relative.mean(axis=0).round(3).tolist(),
+        "share_at_bound": float((relative >= 0.99).any(axis=1).mean().round(3)),
+        "member_share": (counts / counts.sum()).round(3).tolist(),
+    }
+
+
+def main() -> None:
+    import envs
+
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--log", type=Path, required=True, help="the training run's console output")
+    parser.add_argument("--agent", type=Path, help="the final agent .zip (default: no goal statistics)")
+    parser.add_argument("--env", default="AntMazeHRL2E")
+    parser.add_argument("--episodes", type=int, default=10)
+    parser.add_argument("--seed", type=int, default=10_000)
+    parser.add_argument("--out", type=Path, required=True, help="output path prefix")
+    args = parser.parse_args()
+    write_training_csv(training_table(args.log), Path(f"{args.out}_train.csv"))
+    if args.agent:
+        stats = goal_statistics(args.agent, envs.resolve_env_id(args.env), args.episodes, args.seed)
+        Path(f"{args.out}_goals.json").write_text(json.dumps(stats, indent=2) + "\n")
+        print(json.dumps(stats))
+
+
+if __name__ == "__main__":
+    main()
