@@ -80,7 +80,7 @@ def goal_statistics(agent: Path, env_id: str, episodes: int, seed: int) -> dict:
     relative = np.abs(np.array(goals)) / bound
     counts = np.bincount(members, minlength=model.n_low_level_policies)
     return {
-        "agent": str(agent), "episodes": episodes, "goals": len(goals), "bound": bound.tolist(),
+        "agent": agent.name, "episodes": episodes, "goals": len(goals), "bound": bound.tolist(),
         "mean_abs_goal_over_bound": relative.mean(axis=0).round(3).tolist(),
         "share_at_bound": float((relative >= 0.99).any(axis=1).mean().round(3)),
         "member_share": (counts / counts.sum()).round(3).tolist(),

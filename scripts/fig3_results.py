@@ -93,6 +93,8 @@ def curves(out: Path) -> dict[tuple[str, int], dict[str, tuple[np.ndarray, np.nd
     found = {}
     for path in sorted(out.glob("*_seed*.csv")):
         match = re.fullmatch(r"(.+)_seed(\d+)\.csv", path.name)
+        if match is None:  # <name>_train.csv: training statistics (scripts/fig3_diagnostics.py)
+            continue
         with open(path) as f:
             rows = list(csv.DictReader(f))
         per_protocol = {}
