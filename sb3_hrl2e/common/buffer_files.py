@@ -22,7 +22,8 @@ HEADER = "header.json"
 
 
 def _plain(value: Any) -> bool:
-    if value is None or isinstance(value, (bool, int, float, str)):
+    """Whether ``value`` goes into the header: a number (numpy's too), boolean, string, ``None`` or a list of them."""
+    if value is None or isinstance(value, (bool, int, float, str, np.generic)):
         return True
     return isinstance(value, (list, tuple)) and all(_plain(v) for v in value)
 
@@ -41,7 +42,7 @@ def write_buffers(file: BinaryIO, header: dict[str, Any], buffers: dict[str, Any
         for attribute, value in vars(buffer).items():
             if isinstance(value, np.ndarray):
                 arrays[f"{name}/{attribute}"] = value
-            elif isinstance(value, np.generic) or _plain(value):
+            elif _plain(value):
                 values[attribute] = _as_json(value)
         layout[name] = {"class": type(buffer).__name__, "values": values}
     text = json.dumps({**header, "buffers": layout})
@@ -80,7 +81,7 @@ def read_buffers(path: Any, buffers: dict[str, Any]) -> None:
                             f"this model's has {value.shape} and {value.dtype}"
                         )
                     updates[attribute] = stored
-                elif isinstance(value, np.generic) or _plain(value):
+                elif _plain(value):
                     saved = layout[name]["values"].get(attribute)
                     if attribute in FILL_STATE:
                         updates[attribute] = saved

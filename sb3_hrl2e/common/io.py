@@ -157,11 +157,15 @@ class CheckedSaveLoadMixin:
         checkpoints use), to any other path as one pickle (SB3's format; ``.pkl`` is added to a
         path without a suffix)."""
         settings = {"format": self.replay_buffer_format, **{key: getattr(self, key) for key in self.replay_buffer_settings}}
-        buffers = {key: getattr(self, attr) for key, attr in self.replay_buffer_attributes.items()}
+        buffers = self._replay_buffers()
         if is_buffer_file(path):
             atomic_write(path, "npz", lambda file: write_buffers(file, settings, buffers))
             return
         atomic_write(path, "pkl", lambda file: save_to_pkl(file, {**settings, **buffers}, getattr(self, "verbose", 0)))
+
+    def _replay_buffers(self) -> dict[str, Any]:
+        """Key in the file -> the model's buffer."""
+        return {key: getattr(self, attr) for key, attr in self.replay_buffer_attributes.items()}
 
     def load_replay_buffer(self, path: Any, truncate_last_traj: bool = True) -> None:
         """Load buffers written by ``save_replay_buffer`` of a model with the same settings.
@@ -172,24 +176,24 @@ class CheckedSaveLoadMixin:
         :raises ValueError: the file holds something else, or buffers saved with other settings
         """
         names = tuple(self.replay_buffer_attributes)
-        not_ours = (
-            f"{path} does not hold {self.replay_buffer_format} replay buffers "
-            f"(a file written by {type(self).__name__}.save_replay_buffer with {names})"
-        )
-        if is_buffer_file(path):
+        pickle_free = is_buffer_file(path)
+        if pickle_free:
             payload = read_header(path)
-            if payload.get("format") != self.replay_buffer_format or set(payload.get("buffers", {})) != set(names):
-                raise ValueError(not_ours)
+            holds_ours = set(payload.get("buffers", {})) == set(names)
         else:
             payload = load_from_pkl(path, getattr(self, "verbose", 0))
-            if not isinstance(payload, dict) or payload.get("format") != self.replay_buffer_format or not all(k in payload for k in names):
-                raise ValueError(not_ours)
+            holds_ours = isinstance(payload, dict) and all(k in payload for k in names)
+        if not holds_ours or payload.get("format") != self.replay_buffer_format:
+            raise ValueError(
+                f"{path} does not hold {self.replay_buffer_format} replay buffers "
+                f"(a file written by {type(self).__name__}.save_replay_buffer with {names})"
+            )
         for key in self.replay_buffer_settings:
             expected = getattr(self, key)
             if payload.get(key) != expected:
                 raise ValueError(f"replay buffers in {path} were saved with {key}={payload.get(key)!r}, but this model has {key}={expected!r}")
-        if is_buffer_file(path):
-            read_buffers(path, {key: getattr(self, attr) for key, attr in self.replay_buffer_attributes.items()})
+        if pickle_free:
+            read_buffers(path, self._replay_buffers())
             return
         for key, attr in self.replay_buffer_attributes.items():
             payload[key].device = self.device  # type: ignore[attr-defined]

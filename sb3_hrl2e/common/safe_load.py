@@ -20,13 +20,14 @@ What is rebuilt, key by key:
 - ``learning_rate``: a number is stored readable; a ``ConstantSchedule`` (what rl-baselines3-zoo
   turns every number of a config into) is rebuilt as its readable ``val``; any other schedule
   given as a function is refused;
-- ``lr_schedule``: a constant schedule of that learning rate (``_setup_model`` builds it again);
+- ``lr_schedule`` and ``_member_counts``: nothing (``_setup_model``, which SB3's ``load`` calls
+  next, builds them again from ``learning_rate`` and ``n_low_level_policies``);
 - ``train_freq``: one update per step, as our algorithms always train;
 - ``goal_bound``: files saved before safe loading existed pickled this list of numpy floats; it
   is rebuilt from ``env`` when one is given, else refused;
 - runtime state that no readable field describes: ``_last_obs``, ``_last_episode_starts``,
   ``ep_info_buffer``, ``ep_success_buffer`` (``None``: the next ``learn`` starts a new episode and
-  new statistics windows) and ``_member_counts`` (zeros; it is reset at every ``learn`` anyway).
+  new statistics windows).
 
 Any other pickled key (a custom ``action_noise``, ``policy_kwargs`` holding a class such as
 ``activation_fn``, ...) is refused with its name.
@@ -45,8 +46,9 @@ from stable_baselines3.common.type_aliases import TrainFreq, TrainFrequencyUnit
 
 SERIALIZED = ":serialized:"
 CONSTANT_SCHEDULE = "<class 'stable_baselines3.common.utils.ConstantSchedule'>"
-#: runtime state restored as "nothing yet": the next ``learn`` starts it afresh
-RUNTIME_STATE = ("_last_obs", "_last_episode_starts", "ep_info_buffer", "ep_success_buffer")
+#: restored as "nothing yet": the next ``learn`` starts the runtime state afresh, and ``_setup_model``
+#: (called by SB3's ``load`` right after) rebuilds the schedule and the members' counts
+NOT_RESTORED = ("_last_obs", "_last_episode_starts", "ep_info_buffer", "ep_success_buffer", "lr_schedule", "_member_counts")
 
 
 class UnsafeFieldError(ValueError):
@@ -101,11 +103,6 @@ def _box(path: Any, field: str, stored: dict[str, Any]) -> gym.spaces.Box:
     return gym.spaces.Box(low, high, shape, dtype)
 
 
-def _constant(rate: float):
-    """A constant learning-rate schedule (``_setup_model`` builds the same one from ``learning_rate``)."""
-    return lambda _: rate
-
-
 def _learning_rate(stored: Any) -> Optional[float]:
     """The constant learning rate a ``data`` value stands for: a number, or a pickled
     ``ConstantSchedule`` with its readable ``val``; ``None`` for anything else."""
@@ -146,19 +143,17 @@ def readable_objects(path: Any, algorithm: type, env: Any = None, custom_objects
             rebuilt[field] = policy
         elif field in ("observation_space", "action_space"):
             rebuilt[field] = _box(path, field, stored)
-        elif field in ("learning_rate", "lr_schedule"):
-            rate = _learning_rate(given.get("learning_rate", data.get("learning_rate")))
+        elif field == "learning_rate":
+            rate = _learning_rate(stored)
             if rate is None:
-                raise UnsafeFieldError(path, "learning_rate", "a schedule given as a function")
-            rebuilt[field] = rate if field == "learning_rate" else _constant(rate)
+                raise UnsafeFieldError(path, field, "a schedule given as a function")
+            rebuilt[field] = rate
         elif field == "train_freq":
             rebuilt[field] = TrainFreq(1, TrainFrequencyUnit.STEP)
         elif field == "goal_bound":
             rebuilt[field] = _goal_bound(path, env)
-        elif field in RUNTIME_STATE:
+        elif field in NOT_RESTORED:
             rebuilt[field] = None
-        elif field == "_member_counts" and isinstance(data.get("n_low_level_policies"), int):
-            rebuilt[field] = np.zeros(data["n_low_level_policies"], dtype=np.int64)
         else:
             what = re.sub(r"^<class '(.*)'>$", r"\1", str(stored.get(":type:", "an object")))
             raise UnsafeFieldError(path, field, f"a pickled {what}")
