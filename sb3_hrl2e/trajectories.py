@@ -22,12 +22,16 @@ from sb3_hrl2e.common.evaluation import replan_predict, get_protocol
 class Trajectory(NamedTuple):
     """One episode: ``xy`` (T + 1, 2) torso positions from the reset on, ``goals`` (n, G) the
     absolute goal-space points ``f(s) + g`` the high level sent the ant to (empty when not
-    recorded), ``success`` under the protocol, and ``closest_distance`` to the target."""
+    recorded), ``success`` under the protocol, and ``closest_distance`` to the target; for HRL2E /
+    HIRO also the same goals as issued, relative (``relative_goals`` (n, G): g), and the member
+    that ran each (``members`` (n,)); empty for HAC."""
 
     xy: np.ndarray
     goals: np.ndarray
     success: bool
     closest_distance: float
+    relative_goals: np.ndarray
+    members: np.ndarray
 
 
 def play(model: Any, env: Any, n_episodes: int = 10, seed: int = 0, protocol: str = "hrl2e") -> list[Trajectory]:
@@ -38,7 +42,7 @@ def play(model: Any, env: Any, n_episodes: int = 10, seed: int = 0, protocol: st
     trajectories = []
     for episode in range(n_episodes):
         obs, info = env.reset(seed=seed + episode)
-        xy, goals, nearest = [_torso_xy(env)], [], float(info.get("distance", np.nan))
+        xy, goals, relative, members, nearest = [_torso_xy(env)], [], [], [], float(info.get("distance", np.nan))
         goal_dim = len(env.goal_indices)
         state, start, success = None, np.ones(1, dtype=bool), False
         while True:
@@ -48,6 +52,9 @@ def play(model: Any, env: Any, n_episodes: int = 10, seed: int = 0, protocol: st
                 action, state = model.predict(obs[None], state=state, episode_start=start, deterministic=True)
                 if _issued_goal(state, model):
                     goals.append(absolute_subgoal(state))
+                    if hasattr(state, "member"):
+                        relative.append(state.goal[0])
+                        members.append(int(state.member[0]))
             start = np.zeros(1, dtype=bool)
             obs, _, terminated, truncated, info = env.step(action[0])
             xy.append(_torso_xy(env))
@@ -55,7 +62,8 @@ def play(model: Any, env: Any, n_episodes: int = 10, seed: int = 0, protocol: st
             success = bool(info.get("is_success", False))
             if terminated or truncated or (success and spec.success_at == "any"):
                 break
-        trajectories.append(Trajectory(np.array(xy), np.array(goals).reshape(-1, goal_dim), success, nearest))
+        trajectories.append(Trajectory(np.array(xy), np.array(goals).reshape(-1, goal_dim), success, nearest,
+                                       np.array(relative, dtype=float).reshape(-1, goal_dim), np.array(members, dtype=int)))
     return trajectories
 
 

@@ -60,27 +60,16 @@ def goal_statistics(agent: Path, env_id: str, episodes: int, seed: int) -> dict:
     """Relative goals issued and members chosen by the deterministic policy of ``agent``."""
     from sb3_hrl2e.cli import load_model
     from sb3_hrl2e.common.evaluation import make_evaluation_env
+    from sb3_hrl2e.trajectories import play
 
     _, model = load_model(agent, env=env_id)
     env = make_evaluation_env(env_id, "hrl2e")
-    bound = np.asarray(model.goal_bound, dtype=float)
-    goals, members = [], []
-    for episode in range(episodes):
-        obs, _ = env.reset(seed=seed + episode)
-        state, start, done = None, np.ones(1, dtype=bool), False
-        while not done:
-            action, state = model.predict(obs[None], state=state, episode_start=start, deterministic=True)
-            if int(state.steps_left[0]) == model.c - 1:  # a goal was issued at this step
-                goals.append(np.asarray(state.goal[0], dtype=float))
-                members.append(int(state.member[0]))
-            start = np.zeros(1, dtype=bool)
-            obs, _, terminated, truncated, info = env.step(action[0])
-            done = terminated or truncated or bool(info.get("is_success"))
+    played = play(model, env, episodes, seed, "hrl2e")
     env.close()
-    relative = np.abs(np.array(goals)) / bound
-    counts = np.bincount(members, minlength=model.n_low_level_policies)
+    relative = np.abs(np.concatenate([t.relative_goals for t in played])) / np.asarray(model.goal_bound, dtype=float)
+    counts = np.bincount(np.concatenate([t.members for t in played]), minlength=model.n_low_level_policies)
     return {
-        "agent": agent.name, "episodes": episodes, "goals": len(goals), "bound": bound.tolist(),
+        "agent": agent.name, "episodes": episodes, "goals": len(relative), "bound": list(model.goal_bound),
         "mean_abs_goal_over_bound": relative.mean(axis=0).round(3).tolist(),
         "share_at_bound": float((relative >= 0.99).any(axis=1).mean().round(3)),
         "member_share": (counts / counts.sum()).round(3).tolist(),
