@@ -14,7 +14,8 @@ other code collected by hand (``authors-code_seed<N>.csv``: ``step,success_autho
 
 Redrawing: ``fig3a_success.png``/``.svg``, one panel per protocol, success rate against steps after
 the random warm-up (the paper's axis; the warm-up is the zoo entry's ``learning_starts``) with the
-paper's points, and ``comparison.csv``: every (algo, seed, protocol) at the paper's points.
+paper's points, ``comparison.csv``: every (algo, seed, protocol) at the paper's points, and
+``comparison.md``: the same as the markdown table of ``docs/results/fig3/README.md``.
 """
 
 from __future__ import annotations
@@ -127,7 +128,7 @@ def plot(found: dict, warmup: int, env_id: str, out: Path) -> None:
             if protocol in per_protocol:
                 steps, rates = per_protocol[protocol]
                 keep = steps >= warmup
-                style = ":" if (algo, seed) in EARLIER_PRESET else "-"
+                style = ":" if (algo, seed) in EARLIER_PRESET else ("-", "-.")[seed % 2 == 0]
                 ax.plot(steps[keep] - warmup, rates[keep], style, color=colours.get(algo, "k"), alpha=0.4 + 0.2 * (seed % 3),
                         label=label(algo, seed))
         for algo, points in PAPER_FIG3A.items():
@@ -161,6 +162,30 @@ def comparison(found: dict, warmup: int, out: Path) -> None:
     print(f"wrote {out}/comparison.csv")
 
 
+def table(found: dict, warmup: int, out: Path) -> None:
+    """``comparison.md``: the paper's points in rows, each (seed, protocol) of ours in a column
+    (seed 0, the earlier preset, last); "not reached" past a run's last evaluation, "-" where the
+    algorithm has no run of that seed."""
+    columns = sorted({(seed, protocol) for (_, seed), per_protocol in found.items() for protocol in per_protocol},
+                     key=lambda c: (c[0] == 0, c[0], PROTOCOLS.index(c[1])))
+    header = ["algo", "steps after the warm-up", "env steps", "paper, Fig. 3(a)"]
+    header += [f"seed {seed}{' (earlier preset)' if seed == 0 else ''}, `{protocol}`" for seed, protocol in columns]
+    lines = ["| " + " | ".join(header) + " |", "|---|" + "---:|" * (len(header) - 1)]
+    for algo in [a for a in PAPER_FIG3A if any(a == key[0] for key in found)]:
+        for x, paper in PAPER_FIG3A[algo].items():
+            cells = [algo.upper(), f"{x // 1000}k", f"{(x + warmup) // 1000}k", f"{paper:.2f}"]
+            for seed, protocol in columns:
+                curve = found.get((algo, seed), {}).get(protocol)
+                if curve is None:
+                    cells.append("-")
+                    continue
+                at = dict(zip(curve[0].tolist(), curve[1].tolist()))
+                cells.append(f"{at[x + warmup]:.2f}" if x + warmup in at else "not reached")
+            lines.append("| " + " | ".join(cells) + " |")
+    (out / "comparison.md").write_text("\n".join(lines) + "\n")
+    print(f"wrote {out}/comparison.md")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("-f", "--folder", type=Path, help="a zoo log folder whose runs to collect (default: none, only redraw)")
@@ -178,6 +203,7 @@ def main() -> None:
     found = curves(args.out)
     plot(found, warmup, env_id, args.out)
     comparison(found, warmup, args.out)
+    table(found, warmup, args.out)
 
 
 if __name__ == "__main__":
