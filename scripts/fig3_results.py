@@ -148,17 +148,27 @@ def plot(found: dict, warmup: int, env_id: str, out: Path) -> None:
     print(f"wrote {out}/fig3a_success.png and .svg")
 
 
+def at_papers_points(found: dict, warmup: int) -> dict[tuple[str, int, str, int], Optional[float]]:
+    """(algo, seed, protocol, steps after the warm-up) -> our success rate at each of the paper's
+    points (``None``: not reached), for every curve in ``found``."""
+    points = {}
+    for (algo, seed), per_protocol in sorted(found.items()):
+        paper = PAPER_FIG3A["hrl2e" if algo == AUTHORS_CODE else algo]
+        for protocol, (steps, rates) in per_protocol.items():
+            at = dict(zip(steps.tolist(), rates.tolist()))
+            for x in paper:
+                points[(algo, seed, protocol, x)] = at.get(x + warmup)
+    return points
+
+
 def comparison(found: dict, warmup: int, out: Path) -> None:
     """``comparison.csv``: our success rate at each of the paper's points (empty: not reached)."""
     with open(out / "comparison.csv", "w", newline="") as f:
         writer = csv.writer(f)
         writer.writerow(["algo", "seed", "protocol", "steps_after_warmup", "env_steps", "paper_fig3a", "ours"])
-        for (algo, seed), per_protocol in sorted(found.items()):
-            paper = PAPER_FIG3A["hrl2e" if algo == AUTHORS_CODE else algo]
-            for protocol, (steps, rates) in per_protocol.items():
-                at = dict(zip(steps.tolist(), rates.tolist()))
-                for x, value in paper.items():
-                    writer.writerow([algo, seed, protocol, x, x + warmup, value, _cell(at.get(x + warmup))])
+        for (algo, seed, protocol, x), ours in at_papers_points(found, warmup).items():
+            paper = PAPER_FIG3A["hrl2e" if algo == AUTHORS_CODE else algo][x]
+            writer.writerow([algo, seed, protocol, x, x + warmup, paper, _cell(ours)])
     print(f"wrote {out}/comparison.csv")
 
 
@@ -166,7 +176,8 @@ def table(found: dict, warmup: int, out: Path) -> None:
     """``comparison.md``: the paper's points in rows, each (seed, protocol) of ours in a column
     (seed 0, the earlier preset, last); "not reached" past a run's last evaluation, "-" where the
     algorithm has no run of that seed."""
-    columns = sorted({(seed, protocol) for (_, seed), per_protocol in found.items() for protocol in per_protocol},
+    points = at_papers_points(found, warmup)
+    columns = sorted({(seed, protocol) for _, seed, protocol, _ in points},
                      key=lambda c: (c[0] == 0, c[0], PROTOCOLS.index(c[1])))
     header = ["algo", "steps after the warm-up", "env steps", "paper, Fig. 3(a)"]
     header += [f"seed {seed}{' (earlier preset)' if seed == 0 else ''}, `{protocol}`" for seed, protocol in columns]
@@ -175,12 +186,8 @@ def table(found: dict, warmup: int, out: Path) -> None:
         for x, paper in PAPER_FIG3A[algo].items():
             cells = [algo.upper(), f"{x // 1000}k", f"{(x + warmup) // 1000}k", f"{paper:.2f}"]
             for seed, protocol in columns:
-                curve = found.get((algo, seed), {}).get(protocol)
-                if curve is None:
-                    cells.append("-")
-                    continue
-                at = dict(zip(curve[0].tolist(), curve[1].tolist()))
-                cells.append(f"{at[x + warmup]:.2f}" if x + warmup in at else "not reached")
+                key = (algo, seed, protocol, x)
+                cells.append("-" if key not in points else "not reached" if points[key] is None else f"{points[key]:.2f}")
             lines.append("| " + " | ".join(cells) + " |")
     (out / "comparison.md").write_text("\n".join(lines) + "\n")
     print(f"wrote {out}/comparison.md")
