@@ -148,15 +148,19 @@ def plot(found: dict, warmup: int, env_id: str, out: Path) -> None:
     print(f"wrote {out}/fig3a_success.png and .svg")
 
 
+def papers_curve(algo: str) -> dict[int, float]:
+    """The paper's Fig. 3(a) points an algorithm is compared with (the authors' code: HRL2E's)."""
+    return PAPER_FIG3A["hrl2e" if algo == AUTHORS_CODE else algo]
+
+
 def at_papers_points(found: dict, warmup: int) -> dict[tuple[str, int, str, int], Optional[float]]:
     """(algo, seed, protocol, steps after the warm-up) -> our success rate at each of the paper's
     points (``None``: not reached), for every curve in ``found``."""
     points = {}
     for (algo, seed), per_protocol in sorted(found.items()):
-        paper = PAPER_FIG3A["hrl2e" if algo == AUTHORS_CODE else algo]
         for protocol, (steps, rates) in per_protocol.items():
             at = dict(zip(steps.tolist(), rates.tolist()))
-            for x in paper:
+            for x in papers_curve(algo):
                 points[(algo, seed, protocol, x)] = at.get(x + warmup)
     return points
 
@@ -167,8 +171,7 @@ def comparison(found: dict, warmup: int, out: Path) -> None:
         writer = csv.writer(f)
         writer.writerow(["algo", "seed", "protocol", "steps_after_warmup", "env_steps", "paper_fig3a", "ours"])
         for (algo, seed, protocol, x), ours in at_papers_points(found, warmup).items():
-            paper = PAPER_FIG3A["hrl2e" if algo == AUTHORS_CODE else algo][x]
-            writer.writerow([algo, seed, protocol, x, x + warmup, paper, _cell(ours)])
+            writer.writerow([algo, seed, protocol, x, x + warmup, papers_curve(algo)[x], _cell(ours)])
     print(f"wrote {out}/comparison.csv")
 
 
