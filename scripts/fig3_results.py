@@ -115,6 +115,11 @@ def label(algo: str, seed: int) -> str:
     return f"{algo.upper()} seed {seed}" + (" (earlier preset)" if (algo, seed) in EARLIER_PRESET else "")
 
 
+def row_name(algo: str) -> str:
+    """An algorithm's name in the first column of ``comparison.md``."""
+    return "HRL2E, the authors' code" if algo == AUTHORS_CODE else algo.upper()
+
+
 def plot(found: dict, warmup: int, env_id: str, out: Path) -> None:
     import matplotlib
 
@@ -178,16 +183,17 @@ def comparison(found: dict, warmup: int, out: Path) -> None:
 def table(found: dict, warmup: int, out: Path) -> None:
     """``comparison.md``: the paper's points in rows, each (seed, protocol) of ours in a column
     (seed 0, the earlier preset, last); "not reached" past a run's last evaluation, "-" where the
-    algorithm has no run of that seed."""
+    algorithm has no run of that seed. The authors' code gets rows of its own after the paper's
+    algorithms, at HRL2E's points."""
     points = at_papers_points(found, warmup)
     columns = sorted({(seed, protocol) for _, seed, protocol, _ in points},
                      key=lambda c: (c[0] == 0, c[0], PROTOCOLS.index(c[1])))
     header = ["algo", "steps after the warm-up", "env steps", "paper, Fig. 3(a)"]
     header += [f"seed {seed}{' (earlier preset)' if seed == 0 else ''}, `{protocol}`" for seed, protocol in columns]
     lines = ["| " + " | ".join(header) + " |", "|---|" + "---:|" * (len(header) - 1)]
-    for algo in [a for a in PAPER_FIG3A if any(a == key[0] for key in found)]:
-        for x, paper in PAPER_FIG3A[algo].items():
-            cells = [algo.upper(), f"{x // 1000}k", f"{(x + warmup) // 1000}k", f"{paper:.2f}"]
+    for algo in [a for a in (*PAPER_FIG3A, AUTHORS_CODE) if any(a == key[0] for key in found)]:
+        for x, paper in papers_curve(algo).items():
+            cells = [row_name(algo), f"{x // 1000}k", f"{(x + warmup) // 1000}k", f"{paper:.2f}"]
             for seed, protocol in columns:
                 key = (algo, seed, protocol, x)
                 cells.append("-" if key not in points else "not reached" if points[key] is None else f"{points[key]:.2f}")

@@ -49,3 +49,19 @@ def test_table_marks_an_algorithm_without_that_seed(tmp_path):
     rows = (tmp_path / "comparison.md").read_text().splitlines()
     assert "| HIRO | 140k | 240k | 0.00 | 0.00 | 0.10 | - | - |" in rows
     assert "| HRL2E | 140k | 240k | 0.15 | - | - | 0.50 | 0.50 |" in rows
+
+
+def test_table_gives_the_authors_code_rows_of_its_own_at_hrl2es_points(tmp_path):
+    fig3 = _script()
+    _write(tmp_path / "hrl2e_seed1.csv", [(240_000, 0.2, 0.1, -1.0, 2.0)])
+    (tmp_path / "authors-code_seed1.csv").write_text("step,success_authors_replan\n240000,0.35\n310000,0.6\n")
+    found = fig3.curves(tmp_path)
+    assert set(found[("authors-code", 1)]) == {"authors-replan"}
+    fig3.table(found, 100_000, tmp_path)
+    lines = (tmp_path / "comparison.md").read_text().splitlines()
+    assert len(lines) == 2 + 2 * len(fig3.PAPER_FIG3A["hrl2e"])
+    assert "| HRL2E | 140k | 240k | 0.15 | 0.20 | 0.10 |" in lines
+    # their evaluate() is the authors-replan protocol only: the hrl2e column is empty
+    assert "| HRL2E, the authors' code | 140k | 240k | 0.15 | - | 0.35 |" in lines
+    assert "| HRL2E, the authors' code | 210k | 310k | 0.51 | - | 0.60 |" in lines
+    assert "| HRL2E, the authors' code | 280k | 380k | 0.81 | - | not reached |" in lines
