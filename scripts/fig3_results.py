@@ -45,6 +45,9 @@ PROTOCOLS = ("hrl2e", "authors-replan")
 EARLIER_PRESET = {("hrl2e", 0), ("hiro", 0)}
 #: the authors' own training loop on our env: compared with our HRL2E
 AUTHORS_CODE = "authors-code"
+#: per algorithm with curves, in the table's order: its name in ``comparison.md`` and the
+#: algorithm whose paper curve it is compared with
+ROWS = {algo: (algo.upper(), algo) for algo in PAPER_FIG3A} | {AUTHORS_CODE: ("HRL2E, the authors' code", "hrl2e")}
 
 
 def seed_of(run: Path) -> int:
@@ -115,11 +118,6 @@ def label(algo: str, seed: int) -> str:
     return f"{algo.upper()} seed {seed}" + (" (earlier preset)" if (algo, seed) in EARLIER_PRESET else "")
 
 
-def row_name(algo: str) -> str:
-    """An algorithm's name in the first column of ``comparison.md``."""
-    return "HRL2E, the authors' code" if algo == AUTHORS_CODE else algo.upper()
-
-
 def plot(found: dict, warmup: int, env_id: str, out: Path) -> None:
     import matplotlib
 
@@ -155,7 +153,7 @@ def plot(found: dict, warmup: int, env_id: str, out: Path) -> None:
 
 def papers_curve(algo: str) -> dict[int, float]:
     """The paper's Fig. 3(a) points an algorithm is compared with (the authors' code: HRL2E's)."""
-    return PAPER_FIG3A["hrl2e" if algo == AUTHORS_CODE else algo]
+    return PAPER_FIG3A[ROWS[algo][1]]
 
 
 def at_papers_points(found: dict, warmup: int) -> dict[tuple[str, int, str, int], Optional[float]]:
@@ -191,9 +189,12 @@ def table(found: dict, warmup: int, out: Path) -> None:
     header = ["algo", "steps after the warm-up", "env steps", "paper, Fig. 3(a)"]
     header += [f"seed {seed}{' (earlier preset)' if seed == 0 else ''}, `{protocol}`" for seed, protocol in columns]
     lines = ["| " + " | ".join(header) + " |", "|---|" + "---:|" * (len(header) - 1)]
-    for algo in [a for a in (*PAPER_FIG3A, AUTHORS_CODE) if any(a == key[0] for key in found)]:
+    ran = {algo for algo, _ in found}
+    for algo, (name, _) in ROWS.items():
+        if algo not in ran:
+            continue
         for x, paper in papers_curve(algo).items():
-            cells = [row_name(algo), f"{x // 1000}k", f"{(x + warmup) // 1000}k", f"{paper:.2f}"]
+            cells = [name, f"{x // 1000}k", f"{(x + warmup) // 1000}k", f"{paper:.2f}"]
             for seed, protocol in columns:
                 key = (algo, seed, protocol, x)
                 cells.append("-" if key not in points else "not reached" if points[key] is None else f"{points[key]:.2f}")
