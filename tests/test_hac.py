@@ -220,6 +220,20 @@ def test_a_missed_test_stores_the_lowest_target_the_top_level_can_learn():
         assert float(target.min()) >= -bound * (1 + 1e-6)
 
 
+def test_top_level_hindsight_share_follows_the_end_goal_threshold():
+    """The logged share of the top level's hindsight goal transitions with reward 0: all of them when
+    every relabelled end goal lies within the threshold, and only those relabelled with their own
+    achieved position (transition k always reaches goal k) when the threshold is 0."""
+    shares = {}
+    for threshold in (1e3, 0.0):
+        model = HAC(PointEnv(), end_goal_threshold=threshold, **SMALL)
+        model.learn(300)
+        shares[threshold] = model.logger.name_to_value["rollout/high_reward0_hindsight"]
+        assert model._high_level_rewards, "no episode ended"
+    assert shares[1e3] == 1.0
+    assert 0.0 < shares[0.0] < 1.0
+
+
 def test_save_load_same_actions_learn_after_load_and_buffers(tmp_path):
     model = HAC(PointEnv(), **SMALL)
     model.learn(300)

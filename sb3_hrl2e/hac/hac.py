@@ -326,6 +326,8 @@ class HAC(HierarchicalAlgorithm):
         self._attempt_displacements: deque[float] = deque(maxlen=self._stats_window_size)
         # per attempt: (reward-0 count, count) of the bottom level's real and hindsight transitions
         self._low_level_rewards: deque[tuple[int, int, int, int]] = deque(maxlen=self._stats_window_size)
+        # per episode: (reward-0 count, count) of the top level's hindsight goal transitions
+        self._high_level_rewards: deque[tuple[int, int]] = deque(maxlen=self._stats_window_size)
 
     # ----- acting and storing (Algorithm 2) -----
 
@@ -444,8 +446,10 @@ class HAC(HierarchicalAlgorithm):
         """Top level's hindsight goal transitions over the episode (Sec. 4.3, Algorithm 2 line 20)."""
         episode = self._episode_high_transitions
         indices = sample_hindsight_indices(len(episode), self.n_hindsight_goals, self._rng)
-        for tr in hindsight_goal_transitions(episode, self.goal_indices, indices, self.end_goal_threshold, self.gamma):
+        hindsight = hindsight_goal_transitions(episode, self.goal_indices, indices, self.end_goal_threshold, self.gamma)
+        for tr in hindsight:
             self._add(self.high_level_replay_buffer, tr, self._normalised(tr))
+        self._high_level_rewards.append((sum(tr.reward == 0 for tr in hindsight), len(hindsight)))
         self._episode_high_transitions = []
 
     # ----- training -----
@@ -482,6 +486,9 @@ class HAC(HierarchicalAlgorithm):
             zero_real, n_real, zero_hindsight, n_hindsight = np.sum(self._low_level_rewards, axis=0)
             self.logger.record("rollout/low_reward0_real", zero_real / max(n_real, 1))
             self.logger.record("rollout/low_reward0_hindsight", zero_hindsight / max(n_hindsight, 1))
+        if self._high_level_rewards:
+            zero_hindsight, n_hindsight = np.sum(self._high_level_rewards, axis=0)
+            self.logger.record("rollout/high_reward0_hindsight", zero_hindsight / max(n_hindsight, 1))
 
     def _bounded_target(self, rewards: th.Tensor, dones: th.Tensor, next_q: th.Tensor, q_bound: float) -> th.Tensor:
         """Sec. 4.2-4.4 target ``r + gamma' Q(s', pi(s'), g)``, ``gamma' = 0`` on reached goals and
@@ -570,6 +577,7 @@ class HAC(HierarchicalAlgorithm):
             "_test_penalties",
             "_attempt_displacements",
             "_low_level_rewards",
+            "_high_level_rewards",
         ]
 
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
