@@ -234,6 +234,19 @@ def test_top_level_hindsight_share_follows_the_end_goal_threshold():
     assert 0.0 < shares[0.0] < 1.0
 
 
+def test_high_level_gradient_steps_multiply_the_top_level_updates_only():
+    """Every c = 4 steps the top level is trained ``high_level_gradient_steps`` times; the bottom level
+    once per step either way. 300 steps from learning_starts 50: 250 bottom-level updates, and top-level
+    updates at the 63 of them whose count is a multiple of 4 (buffer permitting)."""
+    counts = {}
+    for steps in (1, 3):
+        model = HAC(PointEnv(), high_level_gradient_steps=steps, **SMALL)
+        model.learn(300)
+        counts[steps] = (model._n_updates, model._n_high_level_updates)
+    assert counts[1][0] == counts[3][0] == 250
+    assert 0 < counts[1][1] <= 63 and counts[3][1] == 3 * counts[1][1]
+
+
 def test_save_load_same_actions_learn_after_load_and_buffers(tmp_path):
     model = HAC(PointEnv(), **SMALL)
     model.learn(300)
@@ -317,6 +330,7 @@ def test_top_level_q_bound_follows_the_horizon_and_leaves_far_states_unclipped()
         (dict(n_hindsight_goals=-1), "n_hindsight_goals must be an integer >= 0, got -1"),
         (dict(high_level_q_bound=0.0), "high_level_q_bound must be a finite number > 0, got 0.0"),
         (dict(end_goal_threshold=-1.0), "end_goal_threshold must be a finite number >= 0, got -1.0"),
+        (dict(high_level_gradient_steps=0), "high_level_gradient_steps must be an integer >= 1, got 0"),
     ],
 )
 def test_bad_hyperparameters_name_the_key_value_and_accepted_range(kwargs, message):

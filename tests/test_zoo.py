@@ -60,14 +60,28 @@ AUTHORS_SHARED = {
 # the diagnostic task runs the authors' protocol for 1e5 random + 1.5e5 learning steps
 AUTHORS_BUDGET = {"hrl2e/AntCorridor-v0": 250_000}
 
+# HAC's documented deviations from the shared settings on the HIRO ant tasks (hac.yml, docs/algorithm.md
+# "HAC's preset"): without them it does not walk (docs/results/corridor, HAC section)
+HAC_WALKS = {
+    "c": 27,
+    "goal_threshold": 0.1,
+    "end_goal_threshold": 0.4,
+    "subgoal_reach": 1.0,
+    "q_output": "linear",
+    "high_level_exploration_noise": 0.2,
+    "low_level_exploration_noise": 0.2,
+    "random_action_rate": 0.3,
+}
+
 
 @pytest.mark.parametrize("env_id", ["hrl2e/AntMazeHRL2E-v0", "hrl2e/AntPush-v0", "hrl2e/AntFall-v0", "hrl2e/AntCorridor-v0"])
 def test_paper_tasks_use_the_authors_protocol_with_shared_settings(env_id):
     entries = {algo: zoo.load_config(zoo.config_path(algo))[env_id] for algo in zoo.ALGORITHMS}
     shared = {**AUTHORS_SHARED, "n_timesteps": AUTHORS_BUDGET.get(env_id, AUTHORS_SHARED["n_timesteps"])}
     for algo, entry in entries.items():
-        for key, value in shared.items():
-            assert entry[key] == pytest.approx(value), (algo, key)
+        expected = {**shared, **HAC_WALKS} if algo == "hac" else shared
+        for key, value in expected.items():
+            assert entry[key] == (value if isinstance(value, str) else pytest.approx(value)), (algo, key)
         assert entry["env_kwargs"] == {"terminate_on_success": False}
         assert "is_success" in entry["monitor_kwargs"]
     for algo in ("hrl2e", "hiro"):

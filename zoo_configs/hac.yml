@@ -1,15 +1,26 @@
 # HAC hyperparameters in rl-baselines3-zoo's format, keyed by gymnasium env id ("default" for any
 # other id), mirroring hrl2e.yml's entries. Every key is a HAC constructor argument or one the zoo
 # consumes itself; tests/test_zoo.py builds a model from each entry. Shared settings are HRL2E's
-# (HRL2E paper Sec. V: "we keep the shared parameter settings consistent"); HAC's own: H = c = 10,
-# subgoal threshold 1.5, subgoal testing lambda = 0.3 (Levy et al., ICLR 2019).
+# (HRL2E paper Sec. V: "we keep the shared parameter settings consistent"); HAC's own: subgoal
+# testing lambda = 0.3 (Levy et al., ICLR 2019) and, on the HIRO ant tasks, the deviations listed at
+# hrl2e/AntMaze-v0 below.
 
-# HIRO's AntMaze (target (0, 16), 1500-step training episodes)
+# HIRO's AntMaze (target (0, 16), 1500-step training episodes).
+# What HAC needs to walk on our ants (docs/algorithm.md, "HAC's preset: what it keeps from Levy's
+# code"; evidence: docs/results/corridor/, HAC section). With the shared settings (H = 10 actions of
+# 0.1 s, subgoal threshold 1.5, relabelled end goals reached within the success radius 5) HAC never
+# leaves the start: every hindsight goal is already reached, so neither level learns.
 hrl2e/AntMaze-v0: &hiro_ant
+  c: 27                                 # Levy's H (time_scale): 2.7-s attempts
+  goal_threshold: 0.1                   # below one attempt's reach (0.2-0.6), so hindsight goals teach (ours)
+  end_goal_threshold: 0.4               # Levy's end-goal threshold, for the top level's relabelled goals
+  subgoal_reach: 1.0                    # subgoals within 1 of the ant in each axis (ours; HIRO's relative goals)
+  q_output: linear                      # no sigmoid: the top level keeps its gradient at the bound (ours)
+  high_level_exploration_noise: 0.2     # Levy's noise, 0.2 of each half-range, on both levels
+  low_level_exploration_noise: 0.2
+  random_action_rate: 0.3               # Levy's random_action_perc
   n_timesteps: !!float 1e6
   policy: MlpPolicy
-  c: 10
-  goal_threshold: 1.5
   subgoal_test_rate: 0.3
   n_hindsight_goals: 3
   learning_rate: !!float 1e-3
@@ -24,15 +35,14 @@ hrl2e/AntMaze-v0: &hiro_ant
   monitor_kwargs: "dict(info_keywords=('is_success',))"
 
 # The HRL2E paper's experiment on the authors' AntMaze: hrl2e.yml's shared settings. The top level's
-# Q bound (high_level_q_bound) is left to its default, derived from the horizon: 1500 / c = 150
-# top-level actions give -(1 - 0.99^150) / 0.01 = -77.9.
+# Q bound (high_level_q_bound) is left to its default, derived from the horizon: ceil(1500 / c) = 56
+# top-level actions give -(1 - 0.99^56) / 0.01 = -43.0. The shared exploration noise (0.3 on
+# subgoals, 1/30 on torques) gives way to Levy's 0.2 on both (above).
 hrl2e/AntMazeHRL2E-v0: &authors
   <<: *hiro_ant
   n_timesteps: !!float 1.1e6
   buffer_size: 300000
   learning_starts: 100000
-  high_level_exploration_noise: 0.3
-  low_level_exploration_noise: 0.03333333333333333
   policy_delay: 1
   env_kwargs: {terminate_on_success: false}
 
@@ -55,7 +65,14 @@ hrl2e/AntCorridor-v0:
 # gymnasium-robotics mazes: the end goal is the episode's desired goal; success within 0.45
 AntMaze_UMaze-v5: &robotics_maze
   <<: *hiro_ant
+  c: 10
   goal_threshold: 0.5
+  end_goal_threshold: null
+  subgoal_reach: null
+  q_output: sigmoid
+  high_level_exploration_noise: 0.1
+  low_level_exploration_noise: 0.03333333333333333
+  random_action_rate: 0.0
   monitor_kwargs: "dict(info_keywords=('success',))"
 
 PointMaze_UMaze-v3:

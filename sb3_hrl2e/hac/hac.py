@@ -149,6 +149,9 @@ class HAC(HierarchicalAlgorithm):
         on the output (HAC's code), or ``"linear"``, an unsquashed output with the TD target clipped
     :param random_action_rate: probability that a new subgoal, and an action outside a subgoal
         test, is uniformly random instead of noisy (Levy's code: 0.3; HRL2E's shared setting: 0)
+    :param high_level_gradient_steps: top-level updates every ``c`` steps (HRL2E's schedule: 1).
+        Levy's code trains each level 40 times after an episode with batches of 1024, about 15 times
+        the samples per top-level transition of one batch of 100 every H steps
     :param learning_rate: critics' learning rate, both levels (HRL2E: 1e-3); float or schedule
     :param actor_learning_rate: actors' learning rate, both levels (HRL2E: 1e-4)
     :param buffer_size: capacity of each level's replay buffer
@@ -194,6 +197,7 @@ class HAC(HierarchicalAlgorithm):
         subgoal_reach: Optional[float] = None,
         q_output: str = "sigmoid",
         random_action_rate: float = 0.0,
+        high_level_gradient_steps: int = 1,
         learning_rate: Union[float, Schedule] = 1e-3,
         actor_learning_rate: Union[float, Schedule] = 1e-4,
         buffer_size: int = 200_000,
@@ -216,7 +220,7 @@ class HAC(HierarchicalAlgorithm):
         device: Union[th.device, str] = "auto",
         _init_setup_model: bool = True,
     ):
-        check_positive_integers(c=c)
+        check_positive_integers(c=c, high_level_gradient_steps=high_level_gradient_steps)
         check_non_negative_integers(n_hindsight_goals=n_hindsight_goals)
         check_fractions(subgoal_test_rate=subgoal_test_rate, random_action_rate=random_action_rate)
         if q_output not in Q_OUTPUTS:
@@ -259,6 +263,7 @@ class HAC(HierarchicalAlgorithm):
         self.q_output = q_output
         self.subgoal_reach = subgoal_reach
         self.random_action_rate = random_action_rate
+        self.high_level_gradient_steps = high_level_gradient_steps
         self.high_level_q_bound = None if high_level_q_bound is None else float(high_level_q_bound)
         self.end_goal = None if end_goal is None else [float(x) for x in end_goal]
         self.end_goal_threshold = end_goal_threshold
@@ -466,13 +471,15 @@ class HAC(HierarchicalAlgorithm):
         self.logger.record("train/actor_learning_rate", actor_lr)
 
     def _gradient_update(self, batch_size: int) -> dict[str, float]:
-        """One update: the low level every step (as HRL2E's), the high level every c steps."""
+        """One update: the low level every step (as HRL2E's), the high level
+        ``high_level_gradient_steps`` times every c steps."""
         logs: dict[str, float] = {}
         if self.replay_buffer.size() >= batch_size:
             logs.update(self._train_level("low", batch_size))
         if self._n_updates % self.c == 0 and self.high_level_replay_buffer.size() >= batch_size:
-            self._n_high_level_updates += 1
-            logs.update(self._train_level("high", batch_size))
+            for _ in range(self.high_level_gradient_steps):
+                self._n_high_level_updates += 1
+                logs.update(self._train_level("high", batch_size))
         return logs
 
     def _record_train_stats(self) -> None:
