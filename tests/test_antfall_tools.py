@@ -63,7 +63,7 @@ def test_trajectories_record_three_dimensional_goals_and_draw_the_chasm(logs, al
     env = make_evaluation_env("AntFall", "hrl2e", max_episode_steps=25)
     (trajectory,) = play(model, env, n_episodes=1, seed=3)
     assert trajectory.xy.shape == (26, 2)
-    assert trajectory.goals.shape[1] == 3 and len(trajectory.goals) >= 3  # a goal at least every c = 10 steps
+    assert trajectory.goals.shape[1] == 3 and len(trajectory.goals) >= -(-25 // model.c)  # a goal at least every c steps
     if algo == "hiro":  # f(s) + g with |g_z| <= 0.5 around the torso's height on the platform
         assert np.all(np.abs(trajectory.goals[:, 2] - 4.6) < 0.5 + 0.3)
     else:  # HAC's absolute subgoals lie in its range, z in [-0.5, 5]
