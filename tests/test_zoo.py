@@ -71,6 +71,7 @@ HAC_WALKS = {
     "high_level_exploration_noise": 0.2,
     "low_level_exploration_noise": 0.2,
     "random_action_rate": 0.3,
+    "high_level_gradient_steps": 10,
 }
 
 

@@ -19,6 +19,7 @@ hrl2e/AntMaze-v0: &hiro_ant
   high_level_exploration_noise: 0.2     # Levy's noise, 0.2 of each half-range, on both levels
   low_level_exploration_noise: 0.2
   random_action_rate: 0.3               # Levy's random_action_perc
+  high_level_gradient_steps: 10         # top-level updates every c steps (Levy's code: ~15x one per c)
   n_timesteps: !!float 1e6
   policy: MlpPolicy
   subgoal_test_rate: 0.3
@@ -62,7 +63,8 @@ hrl2e/AntCorridor-v0:
   <<: *authors
   n_timesteps: 250000
 
-# gymnasium-robotics mazes: the end goal is the episode's desired goal; success within 0.45
+# gymnasium-robotics mazes: the end goal is the episode's desired goal; success within 0.45. Back to the
+# constructor's defaults: the walking settings above were measured on HIRO's ant only.
 AntMaze_UMaze-v5: &robotics_maze
   <<: *hiro_ant
   c: 10
@@ -73,6 +75,7 @@ AntMaze_UMaze-v5: &robotics_maze
   high_level_exploration_noise: 0.1
   low_level_exploration_noise: 0.03333333333333333
   random_action_rate: 0.0
+  high_level_gradient_steps: 1
   monitor_kwargs: "dict(info_keywords=('success',))"
 
 PointMaze_UMaze-v3:
