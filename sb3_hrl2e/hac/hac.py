@@ -123,8 +123,9 @@ class HAC(HierarchicalAlgorithm):
 
     The defaults are these shared settings. The zoo preset of the HIRO ant tasks (``zoo_configs/hac.yml``)
     departs from them where HAC does not walk without it: H = 27 (Levy's), subgoal threshold 0.1,
-    relabelled end goals reached within 0.4 (Levy's), ``subgoal_reach`` 1.0, ``q_output="linear"`` and
-    Levy's exploration (docs/algorithm.md, "HAC's preset", with the corridor runs as evidence).
+    relabelled end goals reached within 0.4 (Levy's), ``subgoal_reach`` 1.0, ``q_output="linear"``,
+    Levy's exploration and ``high_level_gradient_steps`` 10 (docs/algorithm.md, "HAC's preset", with the
+    corridor runs as evidence).
 
     Noise is expressed relative to each space's half-range; the subgoal range's half-width is 12
     on AntMaze (HRL2E's relative goal range: 10), so the high-level defaults are slightly larger in
