@@ -1,10 +1,21 @@
-"""Training throughput (env steps/s, learning included) of HAC next to HRL2E on AntMaze.
+"""Training throughput (env steps/s, learning included) of HAC next to HRL2E on AntMaze, and of HAC's
+AntMaze preset with fused and with per-tensor Adam.
 
-Run: ``python benchmarks/hac_throughput.py [--steps 2000] [--learning-starts 1000] [--env AntMaze]``.
-Both algorithms run in the same process with one torch thread and their default networks
-(300-300), batch 100 and update schedule: each first collects ``--learning-starts`` random steps
-(not timed), then ``--steps`` training steps are timed. Figures depend on the machine and on what
-else runs on it: compare them only within one run.
+Run: ``python benchmarks/hac_throughput.py [--steps 2000] [--learning-starts 1000] [--env AntMaze]``
+and ``python benchmarks/hac_throughput.py --preset [--steps 2000] [--rounds 4]``.
+
+Without ``--preset``: both algorithms with their default networks (300-300), batch 100 and update
+schedule; each first collects ``--learning-starts`` random steps (not timed), then ``--steps``
+training steps are timed.
+
+With ``--preset``: HAC with the zoo's ``hrl2e/AntMazeHRL2E-v0`` entry of ``zoo_configs/hac.yml``
+(H = 27, ten top-level updates every H steps, policy delay 1; the benchmark's own warm-up, batch 100
+and buffer 2e5) on that task, twice: as it is (fused Adam, the default) and with PyTorch's per-tensor
+Adam (``optimizer_kwargs={}``, HAC's optimizer before 2026-12-18). The timed steps are taken in ``--rounds`` slices with the variants taking turns, so a
+machine whose speed drifts slows all of them alike.
+
+One torch thread throughout. Figures depend on the machine and on what else runs on it: compare
+them only within one run.
 """
 
 from __future__ import annotations
@@ -15,6 +26,10 @@ import time
 import torch as th
 
 from sb3_hrl2e import HAC, HRL2E
+from sb3_hrl2e.common.wrappers import make_goal_conditioned_env
+from throughput import authors_preset
+
+PRESET_TASK = "hrl2e/AntMazeHRL2E-v0"
 
 
 def training_rate(algo: type, env: str, steps: int, learning_starts: int, seed: int = 0) -> float:
@@ -26,13 +41,47 @@ def training_rate(algo: type, env: str, steps: int, learning_starts: int, seed: 
     return steps / (time.perf_counter() - start)
 
 
+def preset_variants(learning_starts: int, seed: int = 0) -> dict[str, HAC]:
+    """HAC with the AntMazeHRL2E preset: as it is (fused Adam) and with per-tensor Adam."""
+    preset = authors_preset("hac")
+    settings = dict(learning_starts=learning_starts, batch_size=100, buffer_size=200_000, seed=seed)
+
+    def build(optimizer_kwargs: dict | None) -> HAC:
+        env = make_goal_conditioned_env(PRESET_TASK, terminate_on_success=False)
+        return HAC(env, **preset, **settings, policy_kwargs=dict(net_arch=[300, 300], optimizer_kwargs=optimizer_kwargs))
+
+    return {"fused Adam": build(None), "per-tensor Adam": build({})}
+
+
+def preset_rates(steps: int, rounds: int, learning_starts: int) -> dict[str, float]:
+    """Env steps per second of each ``preset_variants`` model over ``steps`` steps in ``rounds`` turns."""
+    models = preset_variants(learning_starts)
+    elapsed = dict.fromkeys(models, 0.0)
+    for model in models.values():
+        model.learn(learning_starts + 1)
+    for _ in range(rounds):
+        for name, model in models.items():
+            start = time.perf_counter()
+            model.learn(steps // rounds, reset_num_timesteps=False)
+            elapsed[name] += time.perf_counter() - start
+    return {name: (steps // rounds) * rounds / seconds for name, seconds in elapsed.items()}
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--steps", type=int, default=2000, help="timed training steps per algorithm")
+    parser.add_argument("--steps", type=int, default=2000, help="timed training steps per algorithm or variant")
     parser.add_argument("--learning-starts", type=int, default=1000, help="random warm-up steps (untimed)")
-    parser.add_argument("--env", default="AntMaze")
+    parser.add_argument("--env", default="AntMaze", help="the task without --preset")
+    parser.add_argument("--preset", action="store_true", help=f"HAC's {PRESET_TASK} preset, both optimizers")
+    parser.add_argument("--rounds", type=int, default=4, help="with --preset: turns the variants take")
     args = parser.parse_args(argv)
     th.set_num_threads(1)
+    if args.preset:
+        rates = preset_rates(args.steps, args.rounds, args.learning_starts)
+        for name, rate in rates.items():
+            print(f"HAC {PRESET_TASK} preset, {name:16s} {rate:7.1f} training steps/s ({args.steps} steps, 1 torch thread)")
+        print(f"fused / per-tensor Adam: {rates['fused Adam'] / rates['per-tensor Adam']:.2f}")
+        return
     rates = {algo.__name__: training_rate(algo, args.env, args.steps, args.learning_starts) for algo in (HRL2E, HAC)}
     for name, rate in rates.items():
         print(f"{name:6s} {args.env}: {rate:8.1f} training steps/s ({args.steps} steps, 1 torch thread)")

@@ -247,6 +247,34 @@ def test_high_level_gradient_steps_multiply_the_top_level_updates_only():
     assert 0 < counts[1][1] <= 63 and counts[3][1] == 3 * counts[1][1]
 
 
+def test_fused_adam_by_default_trains_as_the_per_tensor_loop_does():
+    """Every network steps with fused Adam unless the user names optimizer_kwargs; 100 updates of each
+    on the same random-phase buffers and batches end with the same weights up to float rounding, far
+    from where they started."""
+    weights = {}
+    for name, optimizer_kwargs in (("fused", None), ("plain", {})):
+        policy_kwargs = dict(net_arch=[16, 16], optimizer_kwargs=optimizer_kwargs)
+        model = HAC(PointEnv(), **{**SMALL, "learning_starts": 1000, "policy_kwargs": policy_kwargs})
+        expected = True if optimizer_kwargs is None else None  # None: PyTorch's per-tensor loop
+        assert [net.optimizer.defaults["fused"] for net in model.policy.trained_networks] == [expected] * 4
+        start = model.policy.low_level_critic.layers[0].weight.detach().clone()
+        model.learn(400)  # random actions only: the same buffers
+        np.random.seed(0), th.manual_seed(0)  # the same batches and target noise
+        model.train(gradient_steps=100, batch_size=16)
+        assert (model.policy.low_level_critic.layers[0].weight - start).abs().max() > 1e-2
+        weights[name] = model.policy.state_dict()
+    for name, value in weights["fused"].items():
+        np.testing.assert_allclose(value.numpy(), weights["plain"][name].numpy(), atol=1e-6, err_msg=name)
+
+
+def test_training_mode_switches_the_trained_networks_and_leaves_the_targets_in_eval_mode():
+    policy = HAC(PointEnv(), **SMALL).policy
+    for mode in (True, False, True):
+        policy.set_training_mode(mode)
+        assert policy.training is mode and all(net.training is mode for net in policy.trained_networks)
+        assert not any(net.training for net in (policy.high_level_actor_target, policy.low_level_critic_target))
+
+
 def test_save_load_same_actions_learn_after_load_and_buffers(tmp_path):
     model = HAC(PointEnv(), **SMALL)
     model.learn(300)

@@ -20,10 +20,10 @@ from typing import Any, ClassVar, NamedTuple, Optional, Sequence, Union
 import numpy as np
 import torch as th
 from gymnasium import spaces
-from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import Schedule
 from torch import nn
 
+from sb3_hrl2e.common.policies import HierarchicalPolicy, default_optimizer_kwargs
 from sb3_hrl2e.common.vectorized import VectorizedMLP, frozen_copy
 
 
@@ -47,7 +47,7 @@ class HACState(NamedTuple):
     testing: np.ndarray
 
 
-class HACPolicy(BasePolicy):
+class HACPolicy(HierarchicalPolicy):
     """Top and bottom level of a two-level HAC agent.
 
     :param observation_space: observation space (Box of size O; the state is its first ``state_dim``
@@ -71,7 +71,8 @@ class HACPolicy(BasePolicy):
     :param net_arch: hidden sizes of every network (HRL2E: 300-300)
     :param actor_learning_rate: initial learning rate of both actors
     :param optimizer_class: optimizer of every network
-    :param optimizer_kwargs: extra optimizer arguments
+    :param optimizer_kwargs: extra optimizer arguments; for Adam the default is ``{"fused": True}``
+        (``sb3_hrl2e.common.policies.default_optimizer_kwargs``)
     """
 
     #: what an agent saved for playing leaves out (:mod:`sb3_hrl2e.common.playing`): the critics
@@ -104,7 +105,11 @@ class HACPolicy(BasePolicy):
         optimizer_kwargs: Optional[dict[str, Any]] = None,
     ):
         super().__init__(
-            observation_space, action_space, optimizer_class=optimizer_class, optimizer_kwargs=optimizer_kwargs, squash_output=True
+            observation_space,
+            action_space,
+            optimizer_class=optimizer_class,
+            optimizer_kwargs=default_optimizer_kwargs(optimizer_class, optimizer_kwargs),
+            squash_output=True,
         )
         self.state_dim = int(state_dim)
         self.goal_indices = [int(i) for i in goal_indices]

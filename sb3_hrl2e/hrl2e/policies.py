@@ -22,12 +22,12 @@ from typing import Any, ClassVar, NamedTuple, Optional, Sequence, Union
 import numpy as np
 import torch as th
 from gymnasium import spaces
-from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import Schedule
 from torch import nn
 
 from sb3_hrl2e.common.buffers import GateSamples
 from sb3_hrl2e.common.goals import goal_transition
+from sb3_hrl2e.common.policies import HierarchicalPolicy, default_optimizer_kwargs
 from sb3_hrl2e.common.vectorized import VectorizedMLP, frozen_copy, without_parameter_grads
 
 GATE_INPUTS = ("state", "position")
@@ -254,7 +254,7 @@ class HierarchyState(NamedTuple):
     steps_left: np.ndarray
 
 
-class HRL2EPolicy(BasePolicy):
+class HRL2EPolicy(HierarchicalPolicy):
     """High level, low-level ensemble and Gates of HRL2E (and of HIRO, its K = 1 case).
 
     :param observation_space: high-level observation space (Box of size O; the low-level state is
@@ -306,13 +306,11 @@ class HRL2EPolicy(BasePolicy):
         optimizer_class: type[th.optim.Optimizer] = th.optim.Adam,
         optimizer_kwargs: Optional[dict[str, Any]] = None,
     ):
-        if optimizer_kwargs is None and optimizer_class is th.optim.Adam:
-            optimizer_kwargs = {"fused": True}
         super().__init__(
             observation_space,
             action_space,
             optimizer_class=optimizer_class,
-            optimizer_kwargs=optimizer_kwargs,
+            optimizer_kwargs=default_optimizer_kwargs(optimizer_class, optimizer_kwargs),
             squash_output=True,
         )
         if gate_input not in GATE_INPUTS:
@@ -360,16 +358,6 @@ class HRL2EPolicy(BasePolicy):
         """The networks with an optimizer (actors, critics, Gates), in a fixed order."""
         nets = [self.high_level.actor, self.high_level.critic, self.low_level.actor, self.low_level.critic]
         return nets + ([self.gates] if self.gates is not None else [])
-
-    def set_training_mode(self, mode: bool) -> None:
-        """Switch the trained networks to train/eval mode; target networks always stay in eval mode.
-        SB3 calls this on every step (acting, then training); when nothing changes it returns at once."""
-        nets = self.trained_networks
-        if self.training == mode and all(net.training == mode for net in nets):
-            return
-        for net in nets:
-            net.train(mode)
-        self.training = mode
 
     @property
     def use_gates(self) -> bool:
