@@ -11,8 +11,9 @@ training steps are timed.
 With ``--preset``: HAC with the zoo's ``hrl2e/AntMazeHRL2E-v0`` entry of ``zoo_configs/hac.yml``
 (H = 27, ten top-level updates every H steps, policy delay 1; the benchmark's own warm-up, batch 100
 and buffer 2e5) on that task, twice: as it is (fused Adam, the default) and with PyTorch's per-tensor
-Adam (``optimizer_kwargs={}``, HAC's optimizer before 2026-12-18). The timed steps are taken in ``--rounds`` slices with the variants taking turns, so a
-machine whose speed drifts slows all of them alike.
+Adam (``optimizer_kwargs={}``, HAC's optimizer before 2026-12-18). The timed steps are taken in
+``--rounds`` slices with the variants taking turns, so a machine whose speed drifts slows all of
+them alike.
 
 One torch thread throughout. Figures depend on the machine and on what else runs on it: compare
 them only within one run.
@@ -27,7 +28,7 @@ import torch as th
 
 from sb3_hrl2e import HAC, HRL2E
 from sb3_hrl2e.common.wrappers import make_goal_conditioned_env
-from throughput import authors_preset
+from throughput import authors_preset, interleaved_rates
 
 PRESET_TASK = "hrl2e/AntMazeHRL2E-v0"
 
@@ -53,20 +54,6 @@ def preset_variants(learning_starts: int, seed: int = 0) -> dict[str, HAC]:
     return {"fused Adam": build(None), "per-tensor Adam": build({})}
 
 
-def preset_rates(steps: int, rounds: int, learning_starts: int) -> dict[str, float]:
-    """Env steps per second of each ``preset_variants`` model over ``steps`` steps in ``rounds`` turns."""
-    models = preset_variants(learning_starts)
-    elapsed = dict.fromkeys(models, 0.0)
-    for model in models.values():
-        model.learn(learning_starts + 1)
-    for _ in range(rounds):
-        for name, model in models.items():
-            start = time.perf_counter()
-            model.learn(steps // rounds, reset_num_timesteps=False)
-            elapsed[name] += time.perf_counter() - start
-    return {name: (steps // rounds) * rounds / seconds for name, seconds in elapsed.items()}
-
-
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=2000, help="timed training steps per algorithm or variant")
@@ -77,7 +64,7 @@ def main(argv: list[str] | None = None) -> None:
     args = parser.parse_args(argv)
     th.set_num_threads(1)
     if args.preset:
-        rates = preset_rates(args.steps, args.rounds, args.learning_starts)
+        rates = interleaved_rates(preset_variants(args.learning_starts), args.steps, args.learning_starts + 1, args.rounds)
         for name, rate in rates.items():
             print(f"HAC {PRESET_TASK} preset, {name:16s} {rate:7.1f} training steps/s ({args.steps} steps, 1 torch thread)")
         print(f"fused / per-tensor Adam: {rates['fused Adam'] / rates['per-tensor Adam']:.2f}")

@@ -245,16 +245,21 @@ def steps_per_second(names: Sequence[str], steps: int, warmup: int, learning_sta
     The clock runs in ``rounds`` slices of ``steps / rounds`` steps, the algorithms taking turns, so
     a machine whose speed drifts during the run (a shared VM's does) slows every algorithm alike.
     """
-    models = {name: build(name, learning_starts) for name in names}
+    return interleaved_rates({name: build(name, learning_starts) for name in names}, steps, learning_starts + warmup, rounds)
+
+
+def interleaved_rates(models: dict, steps: int, untimed: int, rounds: int) -> dict[str, float]:
+    """Env steps/s of training each of ``models`` (name -> model) over ``steps`` steps after ``untimed``
+    ones, the clock running in ``rounds`` slices with the models taking turns."""
     for model in models.values():
-        model.learn(learning_starts + warmup)
-    elapsed = dict.fromkeys(names, 0.0)
+        model.learn(untimed)
+    elapsed = dict.fromkeys(models, 0.0)
     for _ in range(rounds):
         for name, model in models.items():
             start = time.perf_counter()
             model.learn(steps // rounds, reset_num_timesteps=False)
             elapsed[name] += time.perf_counter() - start
-    return {name: rounds * (steps // rounds) / elapsed[name] for name in names}
+    return {name: rounds * (steps // rounds) / seconds for name, seconds in elapsed.items()}
 
 
 def main() -> None:

@@ -277,8 +277,7 @@ class HRL2EPolicy(HierarchicalPolicy):
     :param gate_learning_rate: initial learning rate of the Gates
     :param optimizer_class: optimizer of every network
     :param optimizer_kwargs: extra optimizer arguments; for Adam the default is ``{"fused": True}``
-        (one fused kernel per step: about 10x faster than PyTorch's default per-tensor loop on CPU,
-        same update)
+        (``sb3_hrl2e.common.policies.default_optimizer_kwargs``)
     """
 
     #: what an agent saved for playing leaves out (:mod:`sb3_hrl2e.common.playing`): the critics and
