@@ -81,3 +81,42 @@ def test_the_sweep_counts_trials_by_their_steps_and_writes_a_few_lines(capsys):
     callback.on_experiment_end(trials)
     lines = capsys.readouterr().err.splitlines()
     assert len(lines) == 5 and lines[0] == "sweep: started (30 trials)" and lines[-1].startswith("sweep: done, 29.5 of 30 trials")
+
+
+@pytest.mark.parametrize("algo", ["HIRO", "HAC"])
+def test_learn_with_progress_bar_into_a_log_writes_a_few_lines_with_the_rate_and_keeps_the_callback(algo, capsys):
+    import sb3_hrl2e
+    from tests.toy_env import PointEnv
+
+    model = getattr(sb3_hrl2e, algo)(PointEnv(), learning_starts=20, policy_kwargs=dict(net_arch=[8]),
+                                     buffer_size=1000, batch_size=10, seed=0)
+    calls = []
+    model.learn(200, callback=lambda local_vars, global_vars: calls.append(1) or True, progress_bar=True)
+    lines = capsys.readouterr().err.splitlines()
+    assert lines[:4] == ["training: started (200 steps)", "training: 25% (50 of 200 steps)",
+                         "training: 50% (100 of 200 steps)", "training: 75% (150 of 200 steps)"]
+    assert len(lines) == 5 and lines[4].startswith("training: done, 200 of 200 steps in ") and lines[4].endswith(" steps/s")
+    assert len(calls) == 200  # the user's callback still runs every step
+    model.learn(60, reset_num_timesteps=False, progress_bar=True)  # a continued run counts only the steps it adds
+    assert capsys.readouterr().err.splitlines()[0] == "training: started (60 steps)"
+
+
+def test_learn_with_progress_bar_on_a_terminal_keeps_sb3_bar(monkeypatch):
+    from stable_baselines3.common.callbacks import ProgressBarCallback
+
+    from sb3_hrl2e import HIRO
+    from tests.toy_env import PointEnv
+
+    monkeypatch.setattr("sys.stderr", Terminal())
+    model = HIRO(PointEnv(), learning_starts=20, policy_kwargs=dict(net_arch=[8]), buffer_size=1000, batch_size=10)
+    callback = model._init_callback(None, progress_bar=True)
+    assert any(isinstance(c, ProgressBarCallback) for c in callback.callbacks)
+
+
+def test_the_end_line_gives_the_rate_of_the_steps_done_now():
+    log = io.StringIO()
+    display = LineProgress(10, "sweep", "trial", log, initial=4)
+    display.start -= 2.0  # two seconds ago
+    display.update(6)
+    display.close()
+    assert log.getvalue().splitlines()[-1] == "sweep: done, 10 of 10 trials in 2 s, 3 trials/s"

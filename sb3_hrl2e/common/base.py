@@ -4,19 +4,22 @@ learning-rate schedules, atomic saving, checked loading, and agents saved for pl
 from __future__ import annotations
 
 import math
+import sys
 from typing import Any, ClassVar, Optional, Sequence, Union
 
 import gymnasium as gym
 import numpy as np
 import torch as th
+from stable_baselines3.common.callbacks import BaseCallback, CallbackList, ConvertCallback
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.policies import BasePolicy
-from stable_baselines3.common.type_aliases import GymEnv, Schedule
+from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
 from stable_baselines3.common.vec_env import VecEnv
 
 from sb3_hrl2e.common.io import CheckedSaveLoadMixin
 from sb3_hrl2e.common.numerics import check_finite, subnormals_flushed, zero_subnormal_state
 from sb3_hrl2e.common.playing import PlayingMixin
+from sb3_hrl2e.common.progress import TrainingProgress, is_terminal
 from sb3_hrl2e.common.wrappers import (
     GoalConditionedAntWrapper,
     goal_spec,
@@ -195,6 +198,17 @@ class HierarchicalAlgorithm(PlayingMixin, CheckedSaveLoadMixin, OffPolicyAlgorit
         elif isinstance(env, gym.Env) and not is_goal_conditioned(env):
             env = GoalConditionedAntWrapper(env)
         return OffPolicyAlgorithm._wrap_env(env, verbose, monitor_wrapper)
+
+    def _init_callback(self, callback: MaybeCallback, progress_bar: bool = False) -> BaseCallback:
+        """SB3's callback set-up; ``progress_bar`` off a terminal gives :class:`TrainingProgress`'s
+        few lines on stderr instead of SB3's bar (which a log file gets once, at its last state)."""
+        if not progress_bar or is_terminal(sys.stderr):
+            return super()._init_callback(callback, progress_bar)
+        if isinstance(callback, list):
+            callback = CallbackList(callback)
+        elif callback is not None and not isinstance(callback, BaseCallback):
+            callback = ConvertCallback(callback)
+        return super()._init_callback([*([] if callback is None else [callback]), TrainingProgress()])
 
     def _gradient_step(self, network: th.nn.Module, loss: th.Tensor, name: str) -> float:
         """One optimizer step of ``network`` (its ``.optimizer``) on ``loss``, after checking that the

@@ -1,5 +1,6 @@
-"""Progress of a long command (frames recorded, episodes played, a sweep's trials) on stderr: a live
-bar when stderr is a terminal; where it goes to a file or a pipe, a few lines, so that a log stays short.
+"""Progress of a long command (steps trained, frames recorded, episodes played, a sweep's trials) on
+stderr: a live bar when stderr is a terminal; where it goes to a file or a pipe, a few lines, so that a
+log stays short.
 
 A live bar redraws itself many times a second; written to a file, every redraw is kept (``video``
 wrote 161 lines for 200 frames). Off a terminal, :func:`open_progress` writes one line at the start,
@@ -12,6 +13,8 @@ import contextlib
 import sys
 import time
 from typing import IO, Any, Iterator, Optional
+
+from stable_baselines3.common.callbacks import BaseCallback
 
 #: the percentages a log gets a line at, between the start and the end lines
 MILESTONES = (25, 50, 75)
@@ -26,12 +29,12 @@ def is_terminal(stream: IO[str]) -> bool:
 class LineProgress:
     """Progress as a few whole lines: ``<desc>: started (<total> <unit>s)``, ``<desc>: 25% (...)``
     at each of :data:`MILESTONES` reached, and ``<desc>: done, <n> of <total> <unit>s in <t> s``
-    at :meth:`close` (fewer than ``total`` when the work ended early, e.g. an episode that ended).
+    at :meth:`close`, with the rate (fewer than ``total`` when the work ended early, e.g. an episode that ended).
     ``initial`` steps were done before (a resumed sweep): the milestones they passed get no line."""
 
     def __init__(self, total: float, desc: str, unit: str, stream: IO[str], initial: float = 0):
         self.total, self.desc, self.unit, self.stream = total, desc, unit, stream
-        self.n, self.start = initial, time.monotonic()
+        self.n, self.initial, self.start = initial, initial, time.monotonic()
         self.next_milestone = sum(100 * initial >= milestone * total for milestone in MILESTONES)
         self._print(f"started ({total:g} {unit}{'' if total == 1 else 's'}{f', {initial:g} done before' if initial else ''})")
 
@@ -47,7 +50,9 @@ class LineProgress:
 
     def close(self) -> None:
         """The end line, with the steps done and the time taken."""
-        self._print(f"done, {self.n:g} of {self.total:g} {self.unit}s in {time.monotonic() - self.start:.0f} s")
+        elapsed = time.monotonic() - self.start
+        rate = f", {(self.n - self.initial) / elapsed:.3g} {self.unit}s/s" if elapsed > 0 else ""
+        self._print(f"done, {self.n:g} of {self.total:g} {self.unit}s in {elapsed:.0f} s{rate}")
 
 
 def open_progress(total: float, desc: str, unit: str, stream: Optional[IO[str]] = None, initial: float = 0,
@@ -72,3 +77,27 @@ def progress(total: float, desc: str, unit: str, stream: Optional[IO[str]] = Non
     display = open_progress(total, desc, unit, stream)
     yield display
     display.close()
+
+
+class TrainingProgress(BaseCallback):
+    """``learn(progress_bar=True)`` off a terminal (``train --progress`` into a log file): the steps
+    still to train as :class:`LineProgress` lines (``training: 25% (2500 of 10000 steps)``, and an end
+    line with the time and steps/s), where SB3's live bar would write its last state once, with no rate.
+    On a terminal :meth:`HierarchicalAlgorithm._init_callback` keeps SB3's bar."""
+
+    def __init__(self, stream: Optional[IO[str]] = None):
+        super().__init__()
+        self.stream = stream
+        self.display: Optional[LineProgress] = None
+
+    def _on_training_start(self) -> None:
+        # learn() counts total_timesteps from 0, or from the steps done before when it continues a run
+        total = self.locals["total_timesteps"] - self.model.num_timesteps
+        self.display = LineProgress(total, "training", "step", sys.stderr if self.stream is None else self.stream)
+
+    def _on_step(self) -> bool:
+        self.display.update(self.training_env.num_envs)
+        return True
+
+    def _on_training_end(self) -> None:
+        self.display.close()
