@@ -247,6 +247,18 @@ def test_high_level_gradient_steps_multiply_the_top_level_updates_only():
     assert 0 < counts[1][1] <= 63 and counts[3][1] == 3 * counts[1][1]
 
 
+def test_the_top_level_logs_are_the_means_over_its_updates(monkeypatch):
+    """With three top-level updates per turn, the logged top-level values are their mean (2.0 of
+    1, 2, 3), not the last update's; the bottom level's single update is logged as it is."""
+    model = HAC(PointEnv(), high_level_gradient_steps=3, **SMALL)
+    model.learn(120)
+    assert model.high_level_replay_buffer.size() >= SMALL["batch_size"]
+    values = iter([1.0, 2.0, 3.0])
+    monkeypatch.setattr(model, "_train_level", lambda level, batch_size: {f"train/{level}/critic_loss": next(values) if level == "high" else 7.0})
+    model._n_updates = 8  # a multiple of c: the top level's turn
+    assert model._gradient_update(SMALL["batch_size"]) == {"train/low/critic_loss": 7.0, "train/high/critic_loss": 2.0}
+
+
 def test_fused_adam_by_default_trains_as_the_per_tensor_loop_does():
     """Every network steps with fused Adam unless the user names optimizer_kwargs; 100 updates of each
     on the same random-phase buffers and batches end with the same weights up to float rounding, far

@@ -478,14 +478,18 @@ class HAC(HierarchicalAlgorithm):
 
     def _gradient_update(self, batch_size: int) -> dict[str, float]:
         """One update: the low level every step (as HRL2E's), the high level
-        ``high_level_gradient_steps`` times every c steps."""
+        ``high_level_gradient_steps`` times every c steps; the high level's logs are the means over
+        its updates."""
         logs: dict[str, float] = {}
         if self.replay_buffer.size() >= batch_size:
             logs.update(self._train_level("low", batch_size))
         if self._n_updates % self.c == 0 and self.high_level_replay_buffer.size() >= batch_size:
+            high_logs: dict[str, list[float]] = {}
             for _ in range(self.high_level_gradient_steps):
                 self._n_high_level_updates += 1
-                logs.update(self._train_level("high", batch_size))
+                for key, value in self._train_level("high", batch_size).items():
+                    high_logs.setdefault(key, []).append(value)
+            logs.update({key: float(np.mean(values)) for key, values in high_logs.items()})
         return logs
 
     def _record_train_stats(self) -> None:
