@@ -31,7 +31,9 @@ Redrawing, x = steps after the random warm-up (the paper's axis; the warm-up is 
   seeds that reached the point: mean and IQM with 95 % bootstrap CIs, and P(HRL2E > algorithm)
   with its CI (Agarwal et al., NeurIPS 2021; :mod:`sb3_hrl2e.metrics`);
 - ``first_success.csv`` / ``first_success.md``: per run and protocol, the first evaluation with a
-  positive success rate (the paper's headline metric), or none up to its last evaluation.
+  positive success rate (the paper's headline metric), or none up to its last evaluation;
+- ``README.md``, where ``--out`` has one: its copies of the three markdown tables are replaced by the
+  new ones (each found by the start of its header line; the text around them is left as it is).
 """
 
 from __future__ import annotations
@@ -70,6 +72,12 @@ ROWS = ({algo: (algo.upper(), algo) for algo in PAPER_FIG3A} | {AUTHORS_CODE: ("
         | {f"{algo}{EARLIER}": (f"{algo.upper()}, earlier preset", algo) for algo in ("hrl2e", "hiro")})
 COLOURS = {"hrl2e": "tab:red", "hiro": "tab:blue", "hac": "tab:purple", AUTHORS_CODE: "tab:green"}
 EPISODE_COLUMNS = ("episode", "end_step", "return", "length", "success")
+#: the tables README.md shows: the file each is redrawn in, and the start of its header line
+README_TABLES = {
+    "statistics.md": "| algo | protocol | steps after the warm-up |",
+    "first_success.md": "| algo | protocol | seed ",
+    "comparison.md": "| algo | steps after the warm-up | env steps |",
+}
 
 
 def collect(run: Path, algo: str, out: Path) -> str:
@@ -429,6 +437,27 @@ def first_success_table(found: dict, warmup: int, out: Path) -> None:
     print(f"wrote {out}/first_success.csv and first_success.md")
 
 
+def refresh_readme(out: Path) -> None:
+    """Replace each of :data:`README_TABLES` in ``out/README.md`` (the lines from its header to the
+    next line that is not a table row) by the file just redrawn; a README without one of them is
+    told on stdout and otherwise kept."""
+    readme = out / "README.md"
+    if not readme.is_file():
+        return
+    lines = readme.read_text().splitlines()
+    for name, header in README_TABLES.items():
+        start = next((i for i, line in enumerate(lines) if line.startswith(header)), None)
+        if start is None:
+            print(f"{readme} has no table starting {header!r}: {name} not copied in")
+            continue
+        end = start
+        while end < len(lines) and lines[end].startswith("|"):
+            end += 1
+        lines[start:end] = (out / name).read_text().splitlines()
+    readme.write_text("\n".join(lines) + "\n")
+    print(f"refreshed the tables of {readme}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("-f", "--folder", type=Path, help="a zoo log folder whose runs to collect (default: none, only redraw)")
@@ -451,6 +480,7 @@ def main() -> None:
     table(found, warmup, args.out)
     statistics_table(found, warmup, args.out)
     first_success_table(found, warmup, args.out)
+    refresh_readme(args.out)
     returns = episodes(args.out)
     if returns:
         plot_returns(returns, env_id, args.out, args.smooth)
