@@ -7,7 +7,7 @@ from types import SimpleNamespace
 
 import pytest
 
-from sb3_hrl2e.common.progress import LineProgress, open_progress, progress
+from sb3_hrl2e.common.progress import LineProgress, duration, open_progress, progress
 
 
 class Terminal(io.StringIO):
@@ -21,8 +21,11 @@ def test_off_a_terminal_many_steps_give_five_lines():
         for _ in range(10_000):
             bar.update()
     lines = log.getvalue().splitlines()
-    assert lines[:4] == ["recording x.gif: started (10000 frames)", "recording x.gif: 25% (2500 of 10000 frames)",
-                         "recording x.gif: 50% (5000 of 10000 frames)", "recording x.gif: 75% (7500 of 10000 frames)"]
+    assert lines[0] == "recording x.gif: started (10000 frames)"
+    assert [line.split(", about ")[0] for line in lines[1:4]] == [
+        "recording x.gif: 25% (2500 of 10000 frames)", "recording x.gif: 50% (5000 of 10000 frames)",
+        "recording x.gif: 75% (7500 of 10000 frames)"]
+    assert all(line.endswith(" left") for line in lines[1:4])
     assert len(lines) == 5 and lines[-1].startswith("recording x.gif: done, 10000 of 10000 frames in ")
 
 
@@ -58,7 +61,7 @@ def test_steps_done_before_skip_the_milestones_they_passed():
     display.update(0.5)
     display.close()
     lines = log.getvalue().splitlines()
-    assert lines[0] == "sweep: started (4 trials, 1.5 done before)" and lines[1] == "sweep: 50% (2 of 4 trials)"
+    assert lines[0] == "sweep: started (4 trials, 1.5 done before)" and lines[1].startswith("sweep: 50% (2 of 4 trials), about ")
     assert len(lines) == 3
 
 
@@ -93,8 +96,9 @@ def test_learn_with_progress_bar_into_a_log_writes_a_few_lines_with_the_rate_and
     calls = []
     model.learn(200, callback=lambda local_vars, global_vars: calls.append(1) or True, progress_bar=True)
     lines = capsys.readouterr().err.splitlines()
-    assert lines[:4] == ["training: started (200 steps)", "training: 25% (50 of 200 steps)",
-                         "training: 50% (100 of 200 steps)", "training: 75% (150 of 200 steps)"]
+    assert lines[0] == "training: started (200 steps)"
+    assert [line.split(", about ")[0] for line in lines[1:4]] == [
+        "training: 25% (50 of 200 steps)", "training: 50% (100 of 200 steps)", "training: 75% (150 of 200 steps)"]
     assert len(lines) == 5 and lines[4].startswith("training: done, 200 of 200 steps in ") and lines[4].endswith(" steps/s")
     assert len(calls) == 200  # the user's callback still runs every step
     model.learn(60, reset_num_timesteps=False, progress_bar=True)  # a continued run counts only the steps it adds
@@ -111,6 +115,15 @@ def test_learn_with_progress_bar_on_a_terminal_keeps_sb3_bar(monkeypatch):
     model = HIRO(PointEnv(), learning_starts=20, policy_kwargs=dict(net_arch=[8]), buffer_size=1000, batch_size=10)
     callback = model._init_callback(None, progress_bar=True)
     assert any(isinstance(c, ProgressBarCallback) for c in callback.callbacks)
+
+
+def test_each_quarter_says_how_long_is_left_at_the_rate_so_far():
+    log = io.StringIO()
+    display = LineProgress(1000, "training", "step", log, initial=200)
+    display.start -= 60.0  # 200 steps a minute ago: 600 left at 200 a minute
+    display.update(200)
+    assert log.getvalue().splitlines()[-1] == "training: 25% (400 of 1000 steps), about 3 min left"
+    assert [duration(s) for s in (0.4, 42, 59.6, 60, 719, 3600, 7530)] == ["0 s", "42 s", "1 min", "1 min", "12 min", "1 h 00 min", "2 h 06 min"]
 
 
 def test_the_end_line_gives_the_rate_of_the_steps_done_now():

@@ -26,9 +26,17 @@ def is_terminal(stream: IO[str]) -> bool:
     return bool(isatty and isatty())
 
 
+def duration(seconds: float) -> str:
+    """``seconds`` as a log reads it: ``42 s``, ``12 min``, ``2 h 05 min``."""
+    if seconds < 59.5:
+        return f"{seconds:.0f} s"
+    minutes = round(seconds / 60)
+    return f"{minutes} min" if minutes < 60 else f"{minutes // 60} h {minutes % 60:02d} min"
+
+
 class LineProgress:
-    """Progress as a few whole lines: ``<desc>: started (<total> <unit>s)``, ``<desc>: 25% (...)``
-    at each of :data:`MILESTONES` reached, and ``<desc>: done, <n> of <total> <unit>s in <t> s``
+    """Progress as a few whole lines: ``<desc>: started (<total> <unit>s)``, ``<desc>: 25% (...),
+    about <t> left`` at each of :data:`MILESTONES` reached (at the rate so far), and ``<desc>: done, <n> of <total> <unit>s in <t> s``
     at :meth:`close`, with the rate (fewer than ``total`` when the work ended early, e.g. an episode that ended).
     ``initial`` steps were done before (a resumed sweep): the milestones they passed get no line."""
 
@@ -45,8 +53,15 @@ class LineProgress:
         """Count ``n`` more steps; print a line for each milestone they reach."""
         self.n += n
         while self.next_milestone < len(MILESTONES) and 100 * self.n >= MILESTONES[self.next_milestone] * self.total:
-            self._print(f"{MILESTONES[self.next_milestone]}% ({self.n:g} of {self.total:g} {self.unit}s)")
+            self._print(f"{MILESTONES[self.next_milestone]}% ({self.n:g} of {self.total:g} {self.unit}s){self._time_left()}")
             self.next_milestone += 1
+
+    def _time_left(self) -> str:
+        """``", about <t> left"`` at the rate so far (steps done before not counted), or ``""`` before any rate."""
+        done, elapsed = self.n - self.initial, time.monotonic() - self.start
+        if done <= 0 or elapsed <= 0:
+            return ""
+        return f", about {duration((self.total - self.n) * elapsed / done)} left"
 
     def close(self) -> None:
         """The end line, with the steps done and the time taken."""
