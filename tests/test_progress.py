@@ -7,7 +7,7 @@ from types import SimpleNamespace
 
 import pytest
 
-from sb3_hrl2e.common.progress import LineProgress, duration, open_progress, progress
+from sb3_hrl2e.common.progress import LineProgress, duration, open_progress, per_time, progress
 
 
 class Terminal(io.StringIO):
@@ -123,6 +123,7 @@ def test_each_quarter_says_how_long_is_left_at_the_rate_so_far():
     display.start -= 60.0  # 200 steps a minute ago: 600 left at 200 a minute
     display.update(200)
     assert log.getvalue().splitlines()[-1] == "training: 25% (400 of 1000 steps), about 3 min left"
+    assert [per_time(r, "trial") for r in (3, 0.5, 1 / 3600)] == ["3 trials/s", "30 trials/min", "1 trials/h"]
     assert [duration(s) for s in (0.4, 42, 59.6, 60, 719, 3600, 7530)] == ["0 s", "42 s", "1 min", "1 min", "12 min", "1 h 00 min", "2 h 06 min"]
 
 

@@ -34,6 +34,15 @@ def duration(seconds: float) -> str:
     return f"{minutes} min" if minutes < 60 else f"{minutes // 60} h {minutes % 60:02d} min"
 
 
+def per_time(rate: float, unit: str) -> str:
+    """``rate`` (per second) of ``unit`` in the largest of per s, per min, per h that gives at least one."""
+    if rate >= 1:
+        return f"{rate:.3g} {unit}s/s"
+    if rate * 60 >= 1:
+        return f"{rate * 60:.3g} {unit}s/min"
+    return f"{rate * 3600:.3g} {unit}s/h"
+
+
 class LineProgress:
     """Progress as a few whole lines: ``<desc>: started (<total> <unit>s)``, ``<desc>: 25% (...),
     about <t> left`` at each of :data:`MILESTONES` reached (at the rate so far), and ``<desc>: done, <n> of <total> <unit>s in <t> s``
@@ -66,7 +75,7 @@ class LineProgress:
     def close(self) -> None:
         """The end line, with the steps done and the time taken."""
         elapsed = time.monotonic() - self.start
-        rate = f", {(self.n - self.initial) / elapsed:.3g} {self.unit}s/s" if elapsed > 0 else ""
+        rate = f", {per_time((self.n - self.initial) / elapsed, self.unit)}" if elapsed > 0 else ""
         self._print(f"done, {self.n:g} of {self.total:g} {self.unit}s in {elapsed:.0f} s{rate}")
 
 
