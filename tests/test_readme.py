@@ -87,8 +87,11 @@ def test_the_readme_walk_runs_in_order(tmp_path, monkeypatch, capsys):
         assert list(data["timesteps"]) == [100, 200] and data["successes"].shape == (2, 1)
     assert (tmp_path / "antmaze_success.png").is_file() and (tmp_path / "antmaze_success.svg").is_file()
     assert (tmp_path / "antmaze_paths.png").is_file() and (tmp_path / "antmaze_paths.svg").is_file()
-    out = capsys.readouterr().out
+    captured = capsys.readouterr()
+    out = captured.out
     assert "success rate" in out and "wrote antmaze_success.png" in out
+    training = [line for line in captured.err.splitlines() if line.startswith("training: ")]  # train --progress into a log
+    assert len(training) == 5 and training[0].startswith("training: started (") and training[-1].startswith("training: done, ")
     if gl_available():
         assert "wrote antmaze.gif (" in out and (tmp_path / "antmaze.gif").stat().st_size > 0
 

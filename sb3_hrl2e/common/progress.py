@@ -104,10 +104,11 @@ def progress(total: float, desc: str, unit: str, stream: Optional[IO[str]] = Non
 
 
 class TrainingProgress(BaseCallback):
-    """``learn(progress_bar=True)`` off a terminal (``train --progress`` into a log file): the steps
+    """``learn(progress_bar=True)`` or ``train --progress`` off a terminal (into a log file): the steps
     still to train as :class:`LineProgress` lines (``training: 25% (2500 of 10000 steps)``, and an end
     line with the time and steps/s), where SB3's live bar would write its last state once, with no rate.
-    On a terminal :meth:`HierarchicalAlgorithm._init_callback` keeps SB3's bar."""
+    On a terminal :meth:`HierarchicalAlgorithm._init_callback` and the zoo launcher
+    (:class:`~sb3_hrl2e.common.resume.ContinuingExperimentManager`) keep SB3's bar."""
 
     def __init__(self, stream: Optional[IO[str]] = None):
         super().__init__()
@@ -124,4 +125,7 @@ class TrainingProgress(BaseCallback):
         return True
 
     def _on_training_end(self) -> None:
-        self.display.close()
+        # the zoo calls this a second time after learn(), or the only time when learn() was interrupted
+        if self.display is not None:
+            self.display.close()
+            self.display = None

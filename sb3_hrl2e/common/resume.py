@@ -7,15 +7,17 @@ from __future__ import annotations
 import contextlib
 import functools
 import os
+import sys
 from typing import Iterator, Optional
 
 from rl_zoo3.exp_manager import ExperimentManager
 from stable_baselines3.common.base_class import BaseAlgorithm
-from stable_baselines3.common.callbacks import CheckpointCallback, EvalCallback
+from stable_baselines3.common.callbacks import CheckpointCallback, EvalCallback, ProgressBarCallback
 from stable_baselines3.common.vec_env import DummyVecEnv
 
 from sb3_hrl2e.common.callbacks import ProtocolEvalCallback
 from sb3_hrl2e.common.io import REPLAY_BUFFER_FILE
+from sb3_hrl2e.common.progress import TrainingProgress, is_terminal
 
 
 class ResumableCheckpointCallback(CheckpointCallback):
@@ -46,7 +48,9 @@ class ContinuingExperimentManager(ExperimentManager):
     - the zoo's ``EvalCallback`` becomes a :class:`ProtocolEvalCallback`: no evaluation before
       ``learning_starts``, the closest distance to the target recorded, and besides the primary
       protocol (on the zoo's evaluation env, with ``--eval-env-kwargs``) each protocol of
-      ``eval_protocols[1:]`` on its own env and in its own ``evaluations_<protocol>.npz``.
+      ``eval_protocols[1:]`` on its own env and in its own ``evaluations_<protocol>.npz``;
+    - ``--progress`` off a terminal (a log file) gives :class:`TrainingProgress`'s few lines in
+      place of the zoo's bar, which a file gets once, at its last state.
 
     :param eval_protocols: protocol names, the primary first (the one ``--eval-protocol`` set up
         the zoo's evaluation env for); the zoo's ``ExperimentManager`` arguments follow
@@ -65,6 +69,8 @@ class ContinuingExperimentManager(ExperimentManager):
 
     def _replacement(self, callback):
         """Our callback for one of the zoo's (the same object where we have none)."""
+        if type(callback) is ProgressBarCallback and not is_terminal(sys.stderr):
+            return TrainingProgress()
         if self.save_replay_buffer and type(callback) is CheckpointCallback:
             return ResumableCheckpointCallback(callback.save_freq, callback.save_path, callback.name_prefix, verbose=callback.verbose)
         if type(callback) is EvalCallback:
