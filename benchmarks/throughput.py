@@ -1,6 +1,7 @@
 """Training throughput (env steps/s) of HRL2E (K=3), HIRO and SB3's TD3 on AntMaze, side by side.
 
-Run: ``python benchmarks/throughput.py [--steps 2000] [--warmup 200] [--threads 1 2] [--authors]``.
+Run: ``python benchmarks/throughput.py [--steps 2000] [--warmup 200] [--threads 1 2] [--authors]``
+or ``python benchmarks/throughput.py --machine``.
 
 Every algorithm trains on the same task (``hrl2e/AntMaze-v0`` through ``GoalConditionedAntWrapper``;
 TD3 sees the same flat observation as HRL2E's high level) with 300-300 networks, batch 100 and one
@@ -22,6 +23,11 @@ compare with plain TD3, what a user of SB3 gets.
 ``--authors`` also measures HRL2E and HIRO with the HRL2E authors' preset (the zoo's
 ``hrl2e/AntMazeHRL2E-v0`` entries: ``policy_delay=1``, Gates on ``(f(s), g)`` trained every 3c
 updates, ...), on the same task and with the same batch, buffer and warm-up as the others.
+
+``--machine`` only measures the machine's matmul rate on those shapes at each ``--threads`` count
+(a few seconds), to tell before a long run which machine a stretch has: the HRL2E Fig. 3 runs of
+rounds B-G (about 42 env steps/s at two threads) ran where one thread did 84 GFLOP/s of bmm, round H
+(19-21 steps/s) where it did 31-33 (``docs/benchmarks.md``).
 
 Goals (issue 11), at 1 torch thread unless said: HRL2E >= 0.35x TD3's steps/s and >= 70% of the
 measured bmm rate; HIRO >= 0.8x; at 2 threads, HRL2E >= 0.5x.
@@ -274,7 +280,15 @@ def main() -> None:
                         help=f"also measure {SHARED}: HRL2E with shared_minibatch=True, ensemble_target='own_action' (no goal)")
     parser.add_argument("--authors", action="store_true",
                         help="also measure HIRO and HRL2E with the HRL2E authors' preset (policy_delay=1, ...; no goal)")
+    parser.add_argument("--machine", action="store_true", help="only the machine's matmul rate at each thread count")
     args = parser.parse_args()
+    if args.machine:
+        for threads in args.threads:
+            th.set_num_threads(threads)
+            bmm, mm = matmul_flops_per_second()
+            print(f"{threads} thread{'s' if threads > 1 else ''}: bmm (3,{BATCH},300)x(3,300,300) {bmm / 1e9:.1f} GFLOP/s, "
+                  f"mm ({BATCH},300)x(300,300) {mm / 1e9:.1f} GFLOP/s")
+        return
     names = ["TD3", TD3_FTZ, "HIRO", "HRL2E"] + ([SHARED] if args.shared else []) + ([f"HIRO{AUTHORS}", f"HRL2E{AUTHORS}"] if args.authors else [])
 
     dims = task_dims()
