@@ -4,7 +4,6 @@ learning-rate schedules, atomic saving, checked loading, and agents saved for pl
 from __future__ import annotations
 
 import math
-import sys
 from typing import Any, ClassVar, Optional, Sequence, Union
 
 import gymnasium as gym
@@ -19,7 +18,7 @@ from stable_baselines3.common.vec_env import VecEnv
 from sb3_hrl2e.common.io import CheckedSaveLoadMixin
 from sb3_hrl2e.common.numerics import check_finite, subnormals_flushed, zero_subnormal_state
 from sb3_hrl2e.common.playing import PlayingMixin
-from sb3_hrl2e.common.progress import TrainingProgress, is_terminal
+from sb3_hrl2e.common.progress import progress_callback
 from sb3_hrl2e.common.wrappers import (
     GoalConditionedAntWrapper,
     goal_spec,
@@ -94,6 +93,15 @@ def is_goal_conditioned(env: gym.Env) -> bool:
             return True
         env = env.env
     return False
+
+
+def mean_logs(updates: Sequence[dict[str, float]]) -> dict[str, float]:
+    """Per key, the mean of its values over the updates' logs that have it."""
+    values: dict[str, list[float]] = {}
+    for logs in updates:
+        for key, value in logs.items():
+            values.setdefault(key, []).append(value)
+    return {key: float(np.mean(v)) for key, v in values.items()}
 
 
 # updates between two passes of zero_subnormal_state over the optimizers (a pass costs about one
@@ -200,15 +208,14 @@ class HierarchicalAlgorithm(PlayingMixin, CheckedSaveLoadMixin, OffPolicyAlgorit
         return OffPolicyAlgorithm._wrap_env(env, verbose, monitor_wrapper)
 
     def _init_callback(self, callback: MaybeCallback, progress_bar: bool = False) -> BaseCallback:
-        """SB3's callback set-up; ``progress_bar`` off a terminal gives :class:`TrainingProgress`'s
-        few lines on stderr instead of SB3's bar (which a log file gets once, at its last state)."""
-        if not progress_bar or is_terminal(sys.stderr):
-            return super()._init_callback(callback, progress_bar)
-        if isinstance(callback, list):
-            callback = CallbackList(callback)
-        elif callback is not None and not isinstance(callback, BaseCallback):
-            callback = ConvertCallback(callback)
-        return super()._init_callback([*([] if callback is None else [callback]), TrainingProgress()])
+        """SB3's callback set-up, the progress display from :func:`progress_callback`: off a terminal
+        :class:`TrainingProgress`'s few lines on stderr instead of SB3's bar (which a log file gets
+        once, at its last state)."""
+        if not progress_bar:
+            return super()._init_callback(callback)
+        if not isinstance(callback, BaseCallback):  # a list, a function or None, as SB3 converts them
+            callback = CallbackList(callback) if isinstance(callback, list) else ConvertCallback(callback)
+        return super()._init_callback([callback, progress_callback()])
 
     def _gradient_step(self, network: th.nn.Module, loss: th.Tensor, name: str) -> float:
         """One optimizer step of ``network`` (its ``.optimizer``) on ``loss``, after checking that the
@@ -226,18 +233,17 @@ class HierarchicalAlgorithm(PlayingMixin, CheckedSaveLoadMixin, OffPolicyAlgorit
         of the updates' logs and the algorithm's own statistics (``_record_train_stats``)."""
         self.policy.set_training_mode(True)
         self._update_learning_rate()
-        logs: dict[str, list[float]] = {}
+        updates = []
         with subnormals_flushed():
             for _ in range(gradient_steps):
                 self._n_updates += 1
-                for key, value in self._gradient_update(batch_size).items():
-                    logs.setdefault(key, []).append(value)
+                updates.append(self._gradient_update(batch_size))
                 if self._n_updates % SUBNORMAL_ZEROING_INTERVAL == 0:
                     for network in self.policy.trained_networks:
                         zero_subnormal_state(network.optimizer)
         self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
-        for key, values in logs.items():
-            self.logger.record(key, float(np.mean(values)))
+        for key, value in mean_logs(updates).items():
+            self.logger.record(key, value)
         self._record_train_stats()
 
     def _gradient_update(self, batch_size: int) -> dict[str, float]:

@@ -14,7 +14,7 @@ import sys
 import time
 from typing import IO, Any, Iterator, Optional
 
-from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.callbacks import BaseCallback, ProgressBarCallback
 
 #: the percentages a log gets a line at, between the start and the end lines
 MILESTONES = (25, 50, 75)
@@ -107,8 +107,7 @@ class TrainingProgress(BaseCallback):
     """``learn(progress_bar=True)`` or ``train --progress`` off a terminal (into a log file): the steps
     still to train as :class:`LineProgress` lines (``training: 25% (2500 of 10000 steps)``, and an end
     line with the time and steps/s), where SB3's live bar would write its last state once, with no rate.
-    On a terminal :meth:`HierarchicalAlgorithm._init_callback` and the zoo launcher
-    (:class:`~sb3_hrl2e.common.resume.ContinuingExperimentManager`) keep SB3's bar."""
+    :func:`progress_callback` picks it or SB3's bar."""
 
     def __init__(self, stream: Optional[IO[str]] = None):
         super().__init__()
@@ -129,3 +128,9 @@ class TrainingProgress(BaseCallback):
         if self.display is not None:
             self.display.close()
             self.display = None
+
+
+def progress_callback() -> BaseCallback:
+    """The training progress display where SB3 or the zoo would put its bar: that bar when stderr is a
+    terminal, :class:`TrainingProgress` otherwise (used by ``learn(progress_bar=True)`` and ``train --progress``)."""
+    return ProgressBarCallback() if is_terminal(sys.stderr) else TrainingProgress()

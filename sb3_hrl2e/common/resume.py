@@ -7,7 +7,6 @@ from __future__ import annotations
 import contextlib
 import functools
 import os
-import sys
 from typing import Iterator, Optional
 
 from rl_zoo3.exp_manager import ExperimentManager
@@ -17,7 +16,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv
 
 from sb3_hrl2e.common.callbacks import ProtocolEvalCallback
 from sb3_hrl2e.common.io import REPLAY_BUFFER_FILE
-from sb3_hrl2e.common.progress import TrainingProgress, is_terminal
+from sb3_hrl2e.common.progress import progress_callback
 
 
 class ResumableCheckpointCallback(CheckpointCallback):
@@ -69,8 +68,8 @@ class ContinuingExperimentManager(ExperimentManager):
 
     def _replacement(self, callback):
         """Our callback for one of the zoo's (the same object where we have none)."""
-        if type(callback) is ProgressBarCallback and not is_terminal(sys.stderr):
-            return TrainingProgress()
+        if type(callback) is ProgressBarCallback:
+            return progress_callback()
         if self.save_replay_buffer and type(callback) is CheckpointCallback:
             return ResumableCheckpointCallback(callback.save_freq, callback.save_path, callback.name_prefix, verbose=callback.verbose)
         if type(callback) is EvalCallback:

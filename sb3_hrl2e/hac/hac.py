@@ -23,6 +23,7 @@ from sb3_hrl2e.common.base import (
     check_non_negative_numbers,
     check_positive_integers,
     check_positive_numbers,
+    mean_logs,
 )
 from sb3_hrl2e.common.vectorized import without_parameter_grads
 from sb3_hrl2e.hac.policies import Q_OUTPUTS, HACPolicy, HACState
@@ -484,12 +485,11 @@ class HAC(HierarchicalAlgorithm):
         if self.replay_buffer.size() >= batch_size:
             logs.update(self._train_level("low", batch_size))
         if self._n_updates % self.c == 0 and self.high_level_replay_buffer.size() >= batch_size:
-            high_logs: dict[str, list[float]] = {}
+            high_logs = []
             for _ in range(self.high_level_gradient_steps):
                 self._n_high_level_updates += 1
-                for key, value in self._train_level("high", batch_size).items():
-                    high_logs.setdefault(key, []).append(value)
-            logs.update({key: float(np.mean(values)) for key, values in high_logs.items()})
+                high_logs.append(self._train_level("high", batch_size))
+            logs.update(mean_logs(high_logs))
         return logs
 
     def _record_train_stats(self) -> None:
