@@ -24,7 +24,8 @@ overrides, --tensorboard-log, --save-freq, -optimize, ...). What this launcher a
 - no evaluation runs before learning_starts; each records the closest distance to the target;
 - with --save-replay-buffer, every --save-freq checkpoint also writes the replay buffers to
   replay_buffer.npz (pickle-free) in the run folder, so -i <run>/rl_model_<n>_steps.zip continues a run that
-  was killed with its buffers (the zoo alone saves them only at the end);
+  was killed with its buffers (the zoo alone saves them only at the end); each checkpoint overwrites
+  that file, so -i refuses an older checkpoint whose buffers are gone, naming the one that matches;
 - -i <zip> continues the agent's step count (the zoo restarts it at 0, which would replay the
   random warm-up): -n is the number of steps added.
 """
@@ -61,6 +62,7 @@ def _pre_parser() -> argparse.ArgumentParser:
     parser.add_argument("-params", "--hyperparams", nargs="+", default=None)
     parser.add_argument("--eval-protocol", default="hrl2e")
     parser.add_argument("--eval-env-kwargs", nargs="+", default=[])
+    parser.add_argument("-i", "--trained-agent", default="")
     return parser
 
 
@@ -94,10 +96,12 @@ def eval_protocols(algo: str, env_id: str, primary: str) -> tuple[str, ...]:
 
 def zoo_argv(argv: Sequence[str]) -> list[str]:
     """The zoo's ``train`` arguments for our launcher's ``argv``; raises ``ValueError`` for an
-    unknown algorithm, environment or hyperparameter key, or a bad hyperparameter value (naming
-    the accepted ones), before the zoo creates a run folder."""
+    unknown algorithm, environment or hyperparameter key, a bad hyperparameter value (naming
+    the accepted ones), or a ``-i`` agent whose replay buffers were overwritten by a later
+    checkpoint, before the zoo creates a run folder."""
     import envs
     from sb3_hrl2e import zoo
+    from sb3_hrl2e.common.resume import check_buffers_match
 
     known, rest = _pre_parser().parse_known_args(list(argv))
     zoo.check_algo(known.algo)
@@ -107,7 +111,10 @@ def zoo_argv(argv: Sequence[str]) -> list[str]:
     zoo.check_hyperparams(known.algo, params, where="-params")
     if conf.endswith((".yml", ".yaml")):
         _check_entry(known.algo, env_id, conf, params, known.hyperparams)
+    if known.trained_agent:
+        check_buffers_match(known.trained_agent)
     out = [*rest, "--algo", known.algo, "--env", env_id, "--conf-file", conf]
+    out += ["--trained-agent", known.trained_agent] if known.trained_agent else []
     out += ["--gym-packages", "envs", *[p for p in known.gym_packages if p != "envs"]]
     out += evaluation_argv(env_id, known.eval_protocol, known.eval_env_kwargs, rest)
     if known.hyperparams:

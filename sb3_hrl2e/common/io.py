@@ -32,6 +32,8 @@ from sb3_hrl2e.common.safe_load import readable_objects
 PathLike = Union[str, os.PathLike]
 #: the replay-buffer file of our run folders and checkpoints (pickle-free)
 REPLAY_BUFFER_FILE = "replay_buffer.npz"
+#: header key of a buffer file: the model's ``num_timesteps`` when the buffers were saved
+BUFFER_STEP = "num_timesteps"
 
 
 def _with_suffix(path: PathLike, suffix: str) -> pathlib.Path:
@@ -74,6 +76,13 @@ def atomic_write(path: Union[PathLike, BinaryIO], suffix: str, write: Callable[[
 def is_buffer_file(path: Any) -> bool:
     """Whether ``save_replay_buffer`` / ``load_replay_buffer`` use the pickle-free ``.npz`` format for ``path``."""
     return isinstance(path, (str, os.PathLike)) and pathlib.Path(path).suffix == ".npz"
+
+
+def buffers_saved_at(path: PathLike) -> Optional[int]:
+    """The step count recorded in the pickle-free buffer file at ``path`` (None: a file written
+    before the step was recorded)."""
+    step = read_header(path).get(BUFFER_STEP)
+    return None if step is None else int(step)
 
 
 def check_agent_zip(path: Union[PathLike, BinaryIO], algorithm_name: str) -> Union[pathlib.Path, BinaryIO]:
@@ -155,13 +164,15 @@ class CheckedSaveLoadMixin:
         """Save every replay buffer of the model together, atomically: to a ``.npz`` path in the
         pickle-free format of :mod:`sb3_hrl2e.common.buffer_files` (what our run folders and
         checkpoints use), to any other path as one pickle (SB3's format; ``.pkl`` is added to a
-        path without a suffix)."""
+        path without a suffix). The file records the step count they were saved at
+        (:data:`BUFFER_STEP`, read by :func:`buffers_saved_at`)."""
         settings = {"format": self.replay_buffer_format, **{key: getattr(self, key) for key in self.replay_buffer_settings}}
+        header = {**settings, BUFFER_STEP: int(self.num_timesteps)}  # type: ignore[attr-defined]
         buffers = self._replay_buffers()
         if is_buffer_file(path):
-            atomic_write(path, "npz", lambda file: write_buffers(file, settings, buffers))
+            atomic_write(path, "npz", lambda file: write_buffers(file, header, buffers))
             return
-        atomic_write(path, "pkl", lambda file: save_to_pkl(file, {**settings, **buffers}, getattr(self, "verbose", 0)))
+        atomic_write(path, "pkl", lambda file: save_to_pkl(file, {**header, **buffers}, getattr(self, "verbose", 0)))
 
     def _replay_buffers(self) -> dict[str, Any]:
         """Key in the file -> the model's buffer."""

@@ -15,7 +15,7 @@ from stable_baselines3.common.callbacks import CheckpointCallback, EvalCallback,
 from stable_baselines3.common.vec_env import DummyVecEnv
 
 from sb3_hrl2e.common.callbacks import ProtocolEvalCallback
-from sb3_hrl2e.common.io import REPLAY_BUFFER_FILE
+from sb3_hrl2e.common.io import REPLAY_BUFFER_FILE, buffers_saved_at
 from sb3_hrl2e.common.progress import progress_callback
 
 
@@ -23,7 +23,9 @@ class ResumableCheckpointCallback(CheckpointCallback):
     """SB3's ``CheckpointCallback`` that also writes every replay buffer of the model to
     ``<save_path>/replay_buffer.npz`` (pickle-free) at each checkpoint, where ``-i <checkpoint>.zip``
     looks for it (the zoo alone saves the buffers only when training ends). The write is atomic,
-    so a kill during it leaves the previous buffers in place.
+    so a kill during it leaves the previous buffers in place. There is one such file (a buffer of
+    1e6 transitions is ~170 MB): each checkpoint overwrites the last one's, so only the latest
+    checkpoint, or the final agent, continues with its buffers (:func:`check_buffers_match`).
     """
 
     def _on_step(self) -> bool:
@@ -31,6 +33,29 @@ class ResumableCheckpointCallback(CheckpointCallback):
         if self.n_calls % self.save_freq == 0:
             self.model.save_replay_buffer(os.path.join(self.save_path, REPLAY_BUFFER_FILE))
         return result
+
+
+def check_buffers_match(agent: str | os.PathLike) -> None:
+    """Refuse to continue ``agent`` with the ``replay_buffer.npz`` beside it when that file holds
+    the buffers of another step: each checkpoint overwrites it, so an older checkpoint's buffers
+    are gone, and the newer ones hold transitions its policy never collected.
+
+    :raises ValueError: naming both steps, the agent that matches the buffers, and what to do
+    """
+    from sb3_hrl2e.common.safe_load import read_agent_data
+
+    buffers = os.path.join(os.path.dirname(os.fspath(agent)), REPLAY_BUFFER_FILE)
+    if not (os.path.isfile(agent) and os.path.isfile(buffers)):
+        return
+    buffer_step, agent_step = buffers_saved_at(buffers), int(read_agent_data(agent)["num_timesteps"])
+    if buffer_step is None or buffer_step == agent_step:
+        return
+    raise ValueError(
+        f"-i {agent}: the agent of step {agent_step}, but {buffers} holds the replay buffers of step {buffer_step} "
+        f"(each checkpoint overwrites that file). Continue from the agent of step {buffer_step} "
+        f"(rl_model_{buffer_step}_steps.zip, or the run's final agent if it ended there), or move {buffers} "
+        "away to continue this agent with empty buffers"
+    )
 
 
 class ContinuingExperimentManager(ExperimentManager):
@@ -42,8 +67,9 @@ class ContinuingExperimentManager(ExperimentManager):
       would replay the random warm-up of a resumed run;
     - with ``--save-replay-buffer``, checkpoints are :class:`ResumableCheckpointCallback`, and
       the buffers go to ``replay_buffer.npz`` (pickle-free; the zoo writes ``replay_buffer.pkl``);
-      ``-i`` loads the ``replay_buffer.npz`` beside the agent (a ``replay_buffer.pkl`` of an older
-      run, which the zoo loads, is unpickled: continue only runs you trust);
+      ``-i`` loads the ``replay_buffer.npz`` beside the agent, which must hold the buffers of the
+      agent's step (:func:`check_buffers_match`; a ``replay_buffer.pkl`` of an older run, which
+      the zoo loads, is unpickled: continue only runs you trust);
     - the zoo's ``EvalCallback`` becomes a :class:`ProtocolEvalCallback`: no evaluation before
       ``learning_starts``, the closest distance to the target recorded, and besides the primary
       protocol (on the zoo's evaluation env, with ``--eval-env-kwargs``) each protocol of
