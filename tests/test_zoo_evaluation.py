@@ -80,6 +80,23 @@ def test_checkpoints_keep_the_buffers_and_i_continues_the_step_count(tmp_path):
     assert resumed.replay_buffer.size() == 149  # 99 loaded + 50 new
 
 
+def test_a_continued_run_evaluates_at_the_multiples_of_eval_freq_of_the_whole_run():
+    from sb3_hrl2e import HIRO
+    from sb3_hrl2e.common.callbacks import ProtocolEvalCallback
+    from sb3_hrl2e.common.evaluation import make_evaluation_env
+
+    model = HIRO("AntMaze", learning_starts=10, batch_size=8, buffer_size=200, policy_kwargs=dict(net_arch=[8]), seed=0)
+    def callback():
+        return ProtocolEvalCallback({"hrl2e": make_evaluation_env("AntMaze", "hrl2e", max_episode_steps=3)},
+                                    n_eval_episodes=1, eval_freq=10, verbose=0)
+
+    first, continued = callback(), callback()
+    model.learn(15, callback=first)
+    model.learn(20, callback=continued, reset_num_timesteps=False)  # as -i from a checkpoint at step 15
+    assert [step for step, _ in first.evaluations] == [10]
+    assert [step for step, _ in continued.evaluations] == [20, 30]  # not 25 and 35
+
+
 def test_paper_task_evaluates_both_protocols_from_learning_starts_with_the_closest_distance(tmp_path):
     logs = tmp_path / "logs"
     train.main([

@@ -60,7 +60,8 @@ class ProtocolEvalCallback(BaseCallback):
         ``n_eval_episodes`` such envs: their episodes are then played together, one batched
         ``predict`` per step (:func:`~sb3_hrl2e.common.evaluation.evaluate_success_batched`)
     :param n_eval_episodes: episodes per protocol and evaluation (seeds ``seed, seed + 1, ...``)
-    :param eval_freq: evaluate every this many calls (environment steps)
+    :param eval_freq: evaluate at every multiple of this many environment steps of the model's
+        step count (``num_timesteps``, which a run continued with ``-i`` carries on)
     :param log_path: folder of the ``.npz`` files (None: none written)
     :param best_model_save_path: folder of ``best_model.zip`` (None: not saved)
     :param seed: seed of the first evaluation episode
@@ -94,9 +95,17 @@ class ProtocolEvalCallback(BaseCallback):
         self.best_mean_reward = -np.inf
         self.history: dict[str, list[tuple[int, EvaluationResult]]] = {name: [] for name in self.envs}
 
+    def _init_callback(self) -> None:
+        self._evaluations_due = self.model.num_timesteps // self.eval_freq
+
     def _on_step(self) -> bool:
-        if self.n_calls % self.eval_freq == 0 and self.num_timesteps >= getattr(self.model, "learning_starts", 0):
-            self.evaluate()
+        # at each multiple of eval_freq of the run's step count (not of this learn() call's), so that
+        # a run continued with -i from any checkpoint evaluates at the steps the whole run would
+        due = self.num_timesteps // self.eval_freq
+        if due > self._evaluations_due:
+            self._evaluations_due = due
+            if self.num_timesteps >= getattr(self.model, "learning_starts", 0):
+                self.evaluate()
         return True
 
     @property
