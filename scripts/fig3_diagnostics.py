@@ -9,9 +9,10 @@ and members its final policy uses.
   (``low/member_<k>_chosen``: share of segments each member ran; ``gates/loss`` (Eq. 15);
   ``high/correction_changed``: share of high-level samples whose goal the off-policy correction
   replaced (Eq. 10/11); ``rollout/low_level_intrinsic_return`` (Eq. 8)).
-- ``<out>_goals.json``: the final agent's goals over ``--episodes`` deterministic episodes under the
-  ``hrl2e`` protocol: the mean of ``|g_i| / bound_i`` per goal dimension, the share of goals with a
-  coordinate at its bound (within 1 %), and the share of segments each member ran.
+- ``<out>_goals.json`` (HRL2E and HIRO agents; HAC's are refused before anything is written): the
+  final agent's goals over ``--episodes`` deterministic episodes under the ``hrl2e`` protocol: the
+  mean of ``|g_i| / bound_i`` per goal dimension, the share of goals with a coordinate at its bound
+  (within 1 %), and the share of segments each member ran.
 """
 
 from __future__ import annotations
@@ -24,6 +25,10 @@ from pathlib import Path
 
 import numpy as np
 
+from sb3_hrl2e.common.safe_load import read_agent_data
+
+#: the algorithms whose agents issue relative goals g (``sb3_hrl2e.trajectories``' ``relative_goals``)
+GOAL_ALGORITHMS = ("HRL2E", "HIRO")
 ROW = re.compile(r"^\|\s+(\S+)\s+\|\s+(\S+)\s+\|$")
 SECTION = re.compile(r"^\|\s(\S+)/\s+\|\s+\|$")
 
@@ -87,6 +92,10 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=10_000)
     parser.add_argument("--out", type=Path, required=True, help="output path prefix")
     args = parser.parse_args()
+    if args.agent and read_agent_data(args.agent).get("algorithm_name") not in GOAL_ALGORITHMS:
+        parser.error(f"--agent {args.agent}: goal statistics are of relative goals g and of the members that ran "
+                     f"them, which {' and '.join(GOAL_ALGORITHMS)} issue; HAC's subgoals are absolute states "
+                     "(run without --agent; `sb3-hrl2e trajectories --goals` draws them)")
     write_training_csv(training_table(args.log), Path(f"{args.out}_train.csv"))
     if args.agent:
         stats = goal_statistics(args.agent, envs.resolve_env_id(args.env), args.episodes, args.seed)
