@@ -12,3 +12,27 @@ def test_a_continued_run_saves_checkpoints_during_training(tmp_path):
     train.main([*common, "-n", "100", "-i", str(tmp_path / "hiro" / "PointMaze_UMaze-v3_1" / "rl_model_100_steps.zip")])
     checkpoint = HIRO.load(tmp_path / "hiro" / "PointMaze_UMaze-v3_2" / "rl_model_200_steps.zip")
     assert checkpoint.num_timesteps == 200 and "learn" not in vars(checkpoint) and "learn" not in vars(HIRO)
+
+
+def test_buffers_of_an_older_format_belong_to_the_agent_saved_last_before_them(tmp_path):
+    import os
+
+    import pytest
+
+    from sb3_hrl2e.common.buffer_files import write_buffers
+    from sb3_hrl2e.common.resume import check_buffers_match
+
+    model = HIRO("AntMaze", buffer_size=100, policy_kwargs=dict(net_arch=[8]))
+    for step, written in ((100, 1_000), (150, 2_000)):
+        model.num_timesteps = step
+        model.save(tmp_path / f"rl_model_{step}_steps.zip")
+        os.utime(tmp_path / f"rl_model_{step}_steps.zip", (written, written))
+    model.num_timesteps = 900
+    model.save(tmp_path / "best_model.zip")  # saved between the last checkpoint and its buffers, with none of its own
+    os.utime(tmp_path / "best_model.zip", (2_000.5, 2_000.5))
+    with open(tmp_path / "replay_buffer.npz", "wb") as file:
+        write_buffers(file, {"format": "hierarchical"}, {})  # no step recorded, as before 2026-12-19
+    os.utime(tmp_path / "replay_buffer.npz", (2_001, 2_001))
+    check_buffers_match(tmp_path / "rl_model_150_steps.zip")
+    with pytest.raises(ValueError, match=r"the agent of step 100, but .* holds the replay buffers of step 150"):
+        check_buffers_match(tmp_path / "rl_model_100_steps.zip")

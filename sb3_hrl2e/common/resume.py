@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import contextlib
 import functools
+import glob
 import os
 from typing import Iterator, Optional
 
@@ -40,6 +41,9 @@ def check_buffers_match(agent: str | os.PathLike) -> None:
     the buffers of another step: each checkpoint overwrites it, so an older checkpoint's buffers
     are gone, and the newer ones hold transitions its policy never collected.
 
+    A buffer file written before the step was recorded belongs to the agent saved last before it
+    (each save of an agent is followed by the save of its buffers; ``best_model.zip`` has none).
+
     :raises ValueError: naming both steps, the agent that matches the buffers, and what to do
     """
     from sb3_hrl2e.common.safe_load import read_agent_data
@@ -48,7 +52,14 @@ def check_buffers_match(agent: str | os.PathLike) -> None:
     if not (os.path.isfile(agent) and os.path.isfile(buffers)):
         return
     buffer_step, agent_step = buffers_saved_at(buffers), int(read_agent_data(agent)["num_timesteps"])
-    if buffer_step is None or buffer_step == agent_step:
+    if buffer_step is None:
+        written = os.path.getmtime(buffers)
+        saved = [path for path in glob.glob(os.path.join(glob.escape(os.path.dirname(buffers)), "*.zip"))
+                 if os.path.basename(path) != "best_model.zip" and os.path.getmtime(path) <= written]
+        if not saved:
+            return
+        buffer_step = int(read_agent_data(max(saved, key=os.path.getmtime))["num_timesteps"])
+    if buffer_step == agent_step:
         return
     raise ValueError(
         f"-i {agent}: the agent of step {agent_step}, but {buffers} holds the replay buffers of step {buffer_step} "
