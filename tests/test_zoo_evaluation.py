@@ -53,7 +53,7 @@ def test_checkpoints_keep_the_buffers_and_i_continues_the_step_count(tmp_path):
     checkpoint = run / "rl_model_100_steps.zip"
     # the end of the run overwrote the checkpoint's buffers: -i refuses it before making a run folder
     with pytest.raises(SystemExit, match=r"the agent of step 100, but .*replay_buffer.npz holds the replay buffers of step 150 "
-                                         r".*agent of step 150 \(rl_model_150_steps.zip"):
+                                         r".*agent of step 150 \(.*hrl2e-AntMazeHRL2E-v0.zip\)"):
         train.main([*common, "-n", "50", "-i", str(checkpoint)])
     assert not (logs / "hrl2e" / "hrl2e-AntMazeHRL2E-v0_2").exists()
     # as if the run had been killed after its checkpoint at 100 steps: the buffers of that checkpoint

@@ -51,21 +51,23 @@ def check_buffers_match(agent: str | os.PathLike) -> None:
     buffers = os.path.join(os.path.dirname(os.fspath(agent)), REPLAY_BUFFER_FILE)
     if not (os.path.isfile(agent) and os.path.isfile(buffers)):
         return
+    written = os.path.getmtime(buffers)
+    saved = sorted((path for path in glob.glob(os.path.join(glob.escape(os.path.dirname(buffers)), "*.zip"))
+                    if os.path.basename(path) != "best_model.zip" and os.path.getmtime(path) <= written),
+                   key=os.path.getmtime, reverse=True)
+    steps = {path: int(read_agent_data(path)["num_timesteps"]) for path in saved}
     buffer_step, agent_step = buffers_saved_at(buffers), int(read_agent_data(agent)["num_timesteps"])
     if buffer_step is None:
-        written = os.path.getmtime(buffers)
-        saved = [path for path in glob.glob(os.path.join(glob.escape(os.path.dirname(buffers)), "*.zip"))
-                 if os.path.basename(path) != "best_model.zip" and os.path.getmtime(path) <= written]
         if not saved:
             return
-        buffer_step = int(read_agent_data(max(saved, key=os.path.getmtime))["num_timesteps"])
+        buffer_step = steps[saved[0]]
     if buffer_step == agent_step:
         return
+    match = next((path for path in saved if steps[path] == buffer_step), None)
     raise ValueError(
         f"-i {agent}: the agent of step {agent_step}, but {buffers} holds the replay buffers of step {buffer_step} "
-        f"(each checkpoint overwrites that file). Continue from the agent of step {buffer_step} "
-        f"(rl_model_{buffer_step}_steps.zip, or the run's final agent if it ended there), or move {buffers} "
-        "away to continue this agent with empty buffers"
+        f"(each checkpoint overwrites that file). Continue from the agent of step {buffer_step}"
+        f"{f' ({match})' if match else ''}, or move {buffers} away to continue this agent with empty buffers"
     )
 
 
