@@ -232,7 +232,7 @@ def _resumed_at(agent: Path) -> int:
 
     :raises FileNotFoundError: neither the name nor the file tells
     """
-    from sb3_hrl2e.common.safe_load import read_agent_data
+    from sb3_hrl2e.common.safe_load import saved_step
 
     match = re.fullmatch(r"rl_model_(\d+)_steps\.zip", agent.name)
     if match:
@@ -240,7 +240,7 @@ def _resumed_at(agent: Path) -> int:
     if not agent.is_file():
         raise FileNotFoundError(f"cannot tell at which step a run continued from {agent}: the file is gone and "
                                 "its name is not rl_model_<steps>_steps.zip")
-    return int(read_agent_data(agent)["num_timesteps"])
+    return saved_step(agent)
 
 
 def training_episodes(run: str | os.PathLike) -> TrainingEpisodes:

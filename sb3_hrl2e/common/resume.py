@@ -46,24 +46,25 @@ def check_buffers_match(agent: str | os.PathLike) -> None:
 
     :raises ValueError: naming both steps, the agent that matches the buffers, and what to do
     """
-    from sb3_hrl2e.common.safe_load import read_agent_data
+    from sb3_hrl2e.common.safe_load import saved_step
 
     buffers = os.path.join(os.path.dirname(os.fspath(agent)), REPLAY_BUFFER_FILE)
     if not (os.path.isfile(agent) and os.path.isfile(buffers)):
         return
     written = os.path.getmtime(buffers)
+    # the agents saved before the buffers, the newest first
     saved = sorted((path for path in glob.glob(os.path.join(glob.escape(os.path.dirname(buffers)), "*.zip"))
                     if os.path.basename(path) != "best_model.zip" and os.path.getmtime(path) <= written),
                    key=os.path.getmtime, reverse=True)
-    steps = {path: int(read_agent_data(path)["num_timesteps"]) for path in saved}
-    buffer_step, agent_step = buffers_saved_at(buffers), int(read_agent_data(agent)["num_timesteps"])
+    buffer_step = buffers_saved_at(buffers)
     if buffer_step is None:
         if not saved:
             return
-        buffer_step = steps[saved[0]]
+        buffer_step = saved_step(saved[0])
+    agent_step = saved_step(agent)
     if buffer_step == agent_step:
         return
-    match = next((path for path in saved if steps[path] == buffer_step), None)
+    match = next((path for path in saved if saved_step(path) == buffer_step), None)
     raise ValueError(
         f"-i {agent}: the agent of step {agent_step}, but {buffers} holds the replay buffers of step {buffer_step} "
         f"(each checkpoint overwrites that file). Continue from the agent of step {buffer_step}"

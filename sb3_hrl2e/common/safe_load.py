@@ -75,6 +75,11 @@ def read_agent_data(path: Any) -> dict[str, Any]:
     return data
 
 
+def saved_step(path: Any) -> int:
+    """The step count (``num_timesteps``) an agent ``.zip`` was saved at, read without unpickling."""
+    return int(read_agent_data(path)["num_timesteps"])
+
+
 def _array(path: Any, field: str, text: Any, dtype: np.dtype, shape: tuple[int, ...]) -> np.ndarray:
     """An array printed by numpy (``'[-1. -1.]'``, ``'[-inf  inf]'``) read back without ``eval``."""
     if not isinstance(text, str) or "..." in text:
