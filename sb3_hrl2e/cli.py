@@ -27,8 +27,6 @@ def _infer_algo(path: Path) -> str:
     """The algorithm of a model in the zoo's layout ``<folder>/<algo>/<env>_<run>/<file>.zip``, or
     elsewhere (``agents/``) the one that saved it (``algorithm_name`` in its JSON data, read
     without unpickling anything)."""
-    import zipfile
-
     from sb3_hrl2e.common.safe_load import read_agent_data
     from sb3_hrl2e.zoo import ALGORITHMS
 
@@ -37,7 +35,7 @@ def _infer_algo(path: Path) -> str:
             return part
     try:
         saved_by = read_agent_data(path).get("algorithm_name")
-    except (zipfile.BadZipFile, KeyError, ValueError):
+    except ValueError:
         saved_by = None
     for name, algorithm in ALGORITHMS.items():
         if algorithm.__name__ == saved_by:

@@ -97,11 +97,12 @@ def eval_protocols(algo: str, env_id: str, primary: str) -> tuple[str, ...]:
 def zoo_argv(argv: Sequence[str]) -> list[str]:
     """The zoo's ``train`` arguments for our launcher's ``argv``; raises ``ValueError`` for an
     unknown algorithm, environment or hyperparameter key, a bad hyperparameter value (naming
-    the accepted ones), or a ``-i`` agent whose replay buffers were overwritten by a later
-    checkpoint, before the zoo creates a run folder."""
+    the accepted ones), or a ``-i`` file that is not an agent ``.zip`` or whose replay buffers
+    were overwritten by a later checkpoint, before the zoo creates a run folder
+    (``FileNotFoundError`` for a ``-i`` file that does not exist)."""
     import envs
     from sb3_hrl2e import zoo
-    from sb3_hrl2e.common.resume import check_buffers_match
+    from sb3_hrl2e.common.resume import check_trained_agent
 
     known, rest = _pre_parser().parse_known_args(list(argv))
     zoo.check_algo(known.algo)
@@ -112,7 +113,7 @@ def zoo_argv(argv: Sequence[str]) -> list[str]:
     if conf.endswith((".yml", ".yaml")):
         _check_entry(known.algo, env_id, conf, params, known.hyperparams)
     if known.trained_agent:
-        check_buffers_match(known.trained_agent)
+        check_trained_agent(known.trained_agent)
     out = [*rest, "--algo", known.algo, "--env", env_id, "--conf-file", conf]
     out += ["--trained-agent", known.trained_agent] if known.trained_agent else []
     out += ["--gym-packages", "envs", *[p for p in known.gym_packages if p != "envs"]]

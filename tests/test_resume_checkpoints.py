@@ -5,13 +5,30 @@ from sb3_hrl2e import HIRO, train
 TINY = ["learning_starts:50", "batch_size:16", "buffer_size:1000", "policy_kwargs:dict(net_arch=[16])"]
 
 
-def test_a_continued_run_saves_checkpoints_during_training(tmp_path):
+def test_a_continued_run_saves_checkpoints_at_the_multiples_of_save_freq_of_the_whole_run(tmp_path):
     common = ["--algo", "hiro", "--env", "PointMaze_UMaze-v3", "-f", str(tmp_path), "--seed", "0", "--num-threads", "1",
               "--eval-freq", "-1", "--save-freq", "100", "--save-replay-buffer", "-params", *TINY]
-    train.main([*common, "-n", "100"])
-    train.main([*common, "-n", "100", "-i", str(tmp_path / "hiro" / "PointMaze_UMaze-v3_1" / "rl_model_100_steps.zip")])
-    checkpoint = HIRO.load(tmp_path / "hiro" / "PointMaze_UMaze-v3_2" / "rl_model_200_steps.zip")
+    train.main([*common, "-n", "150"])
+    # from the final agent of step 150 (its buffers are the last written): a checkpoint at 200, not at 150 + 100
+    train.main([*common, "-n", "100", "-i", str(tmp_path / "hiro" / "PointMaze_UMaze-v3_1" / "PointMaze_UMaze-v3.zip")])
+    continued = tmp_path / "hiro" / "PointMaze_UMaze-v3_2"
+    assert sorted(path.name for path in continued.glob("rl_model_*.zip")) == ["rl_model_200_steps.zip"]
+    checkpoint = HIRO.load(continued / "rl_model_200_steps.zip")
     assert checkpoint.num_timesteps == 200 and "learn" not in vars(checkpoint) and "learn" not in vars(HIRO)
+
+
+def test_i_refuses_a_missing_or_unreadable_agent_before_making_a_run_folder(tmp_path):
+    import pytest
+
+    common = ["--algo", "hiro", "--env", "PointMaze_UMaze-v3", "-f", str(tmp_path / "logs"), "-n", "10"]
+    with pytest.raises(SystemExit, match=r"-i .*gone.zip: no such file"):
+        train.main([*common, "-i", str(tmp_path / "gone.zip")])
+    truncated = tmp_path / "truncated.zip"
+    HIRO("AntMaze", buffer_size=100, policy_kwargs=dict(net_arch=[8])).save(truncated)
+    truncated.write_bytes(truncated.read_bytes()[:200])  # as a kill during a copy leaves it
+    with pytest.raises(SystemExit, match=r"truncated.zip is not a readable agent .zip"):
+        train.main([*common, "-i", str(truncated)])
+    assert not (tmp_path / "logs").exists()
 
 
 def test_buffers_of_an_older_format_belong_to_the_agent_saved_last_before_them(tmp_path):

@@ -21,7 +21,12 @@ from sb3_hrl2e.common.progress import progress_callback
 
 
 class ResumableCheckpointCallback(CheckpointCallback):
-    """SB3's ``CheckpointCallback`` that also writes every replay buffer of the model to
+    """SB3's ``CheckpointCallback`` that saves at each multiple of ``save_freq`` of the run's step
+    count, not of this ``learn()`` call's, so that a run continued with ``-i`` from any step saves
+    the checkpoints the whole run would (``rl_model_<step>_steps.zip``, as
+    :class:`~sb3_hrl2e.common.callbacks.ProtocolEvalCallback` evaluates).
+
+    With ``save_buffers`` it also writes every replay buffer of the model to
     ``<save_path>/replay_buffer.npz`` (pickle-free) at each checkpoint, where ``-i <checkpoint>.zip``
     looks for it (the zoo alone saves the buffers only when training ends). The write is atomic,
     so a kill during it leaves the previous buffers in place. There is one such file (a buffer of
@@ -29,11 +34,39 @@ class ResumableCheckpointCallback(CheckpointCallback):
     checkpoint, or the final agent, continues with its buffers (:func:`check_buffers_match`).
     """
 
+    def __init__(self, save_freq: int, save_path: str, name_prefix: str = "rl_model", save_buffers: bool = True, verbose: int = 0):
+        super().__init__(save_freq, save_path, name_prefix, verbose=verbose)
+        self.save_buffers = save_buffers
+
+    def _init_callback(self) -> None:
+        super()._init_callback()
+        self._checkpoints_due = self.model.num_timesteps // self.save_freq
+
     def _on_step(self) -> bool:
-        result = super()._on_step()
-        if self.n_calls % self.save_freq == 0:
-            self.model.save_replay_buffer(os.path.join(self.save_path, REPLAY_BUFFER_FILE))
-        return result
+        due = self.num_timesteps // self.save_freq
+        if due > self._checkpoints_due:
+            self._checkpoints_due = due
+            self.model.save(self._checkpoint_path(extension="zip"))
+            if self.save_buffers:
+                self.model.save_replay_buffer(os.path.join(self.save_path, REPLAY_BUFFER_FILE))
+        return True
+
+
+def check_trained_agent(agent: str | os.PathLike) -> None:
+    """Refuse ``-i agent`` before a run folder is made: no such file, not a readable agent
+    ``.zip``, or replay buffers beside it of another step (:func:`check_buffers_match`).
+
+    :raises FileNotFoundError: no file at ``agent``
+    :raises ValueError: not an agent ``.zip``, or buffers of another step
+    """
+    from sb3_hrl2e.common.safe_load import saved_step
+
+    if not os.path.isfile(agent):
+        raise FileNotFoundError(f"-i {agent}: no such file (give the path of an agent .zip, e.g. <run folder>/rl_model_50000_steps.zip)")
+    if not os.fspath(agent).endswith(".zip"):
+        raise ValueError(f"-i {agent}: not a .zip (the zoo continues agent .zip files only)")
+    saved_step(agent)
+    check_buffers_match(agent)
 
 
 def check_buffers_match(agent: str | os.PathLike) -> None:
@@ -79,8 +112,8 @@ class ContinuingExperimentManager(ExperimentManager):
       the warm-up, the Gates' warm-up and the logged evaluation steps go on from where the run
       stopped, and ``-n`` counts the steps added. The zoo itself restarts the count at 0, which
       would replay the random warm-up of a resumed run;
-    - with ``--save-replay-buffer``, checkpoints are :class:`ResumableCheckpointCallback`, and
-      the buffers go to ``replay_buffer.npz`` (pickle-free; the zoo writes ``replay_buffer.pkl``);
+    - checkpoints are :class:`ResumableCheckpointCallback` (at the multiples of ``--save-freq`` of
+      the run's step count); with ``--save-replay-buffer`` they keep the buffers, which go to ``replay_buffer.npz`` (pickle-free; the zoo writes ``replay_buffer.pkl``);
       ``-i`` loads the ``replay_buffer.npz`` beside the agent, which must hold the buffers of the
       agent's step (:func:`check_buffers_match`; a ``replay_buffer.pkl`` of an older run, which
       the zoo loads, is unpickled: continue only runs you trust);
@@ -110,8 +143,9 @@ class ContinuingExperimentManager(ExperimentManager):
         """Our callback for one of the zoo's (the same object where we have none)."""
         if type(callback) is ProgressBarCallback:
             return progress_callback()
-        if self.save_replay_buffer and type(callback) is CheckpointCallback:
-            return ResumableCheckpointCallback(callback.save_freq, callback.save_path, callback.name_prefix, verbose=callback.verbose)
+        if type(callback) is CheckpointCallback:
+            return ResumableCheckpointCallback(callback.save_freq, callback.save_path, callback.name_prefix,
+                                               save_buffers=self.save_replay_buffer, verbose=callback.verbose)
         if type(callback) is EvalCallback:
             return ProtocolEvalCallback(
                 self._evaluation_envs(callback.eval_env, callback.n_eval_episodes),

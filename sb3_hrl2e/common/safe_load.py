@@ -66,18 +66,30 @@ class UnsafeFieldError(ValueError):
 
 def read_agent_data(path: Any) -> dict[str, Any]:
     """The JSON ``data`` entry of an agent ``.zip`` (a path or an open binary file, which is left
-    where it was), as stored: pickled values stay text."""
+    where it was), as stored: pickled values stay text.
+
+    :raises ValueError: not a zip, or no readable ``data`` entry in it
+    """
     start = path.tell() if hasattr(path, "tell") else None
-    with zipfile.ZipFile(path) as archive:
-        data = json.loads(archive.read("data"))
+    try:
+        with zipfile.ZipFile(path) as archive:
+            data = json.loads(archive.read("data"))
+    except (zipfile.BadZipFile, KeyError, json.JSONDecodeError, EOFError) as error:
+        raise ValueError(f"{path} is not a readable agent .zip (truncated, corrupt, or not saved by SB3): {error}") from None
     if start is not None:
         path.seek(start)
     return data
 
 
 def saved_step(path: Any) -> int:
-    """The step count (``num_timesteps``) an agent ``.zip`` was saved at, read without unpickling."""
-    return int(read_agent_data(path)["num_timesteps"])
+    """The step count (``num_timesteps``) an agent ``.zip`` was saved at, read without unpickling.
+
+    :raises ValueError: not a readable agent ``.zip``, or one without a step count
+    """
+    step = read_agent_data(path).get("num_timesteps")
+    if not isinstance(step, int):
+        raise ValueError(f"{path} records no step count (num_timesteps: {step!r}): not an agent saved by SB3")
+    return step
 
 
 def _array(path: Any, field: str, text: Any, dtype: np.dtype, shape: tuple[int, ...]) -> np.ndarray:
