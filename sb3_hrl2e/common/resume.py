@@ -113,7 +113,8 @@ class ContinuingExperimentManager(ExperimentManager):
       stopped, and ``-n`` counts the steps added. The zoo itself restarts the count at 0, which
       would replay the random warm-up of a resumed run;
     - checkpoints are :class:`ResumableCheckpointCallback` (at the multiples of ``--save-freq`` of
-      the run's step count); with ``--save-replay-buffer`` they keep the buffers, which go to ``replay_buffer.npz`` (pickle-free; the zoo writes ``replay_buffer.pkl``);
+      the run's step count); with ``--save-replay-buffer`` they keep the buffers, which go to
+      ``replay_buffer.npz`` (pickle-free; the zoo writes ``replay_buffer.pkl``);
       ``-i`` loads the ``replay_buffer.npz`` beside the agent, which must hold the buffers of the
       agent's step (:func:`check_buffers_match`; a ``replay_buffer.pkl`` of an older run, which
       the zoo loads, is unpickled: continue only runs you trust);
