@@ -45,6 +45,28 @@ def evaluations_path(run: str | os.PathLike, protocol: Optional[str] = None) -> 
     raise FileNotFoundError(f"{run} has no evaluations under the {protocol!r} protocol ({own} nor an evaluations.npz of it)")
 
 
+class RunStepMultiples:
+    """Which calls of a callback fall on a new multiple of ``freq`` of the model's step count
+    (``num_timesteps``), not of the ``learn()`` call's: a run continued with ``-i`` from any step
+    then acts at the steps the whole run would."""
+
+    def __init__(self, freq: int):
+        self.freq = freq
+        self._reached = 0
+
+    def start(self, num_timesteps: int) -> None:
+        """Set at the model's step count when ``learn()`` begins."""
+        self._reached = num_timesteps // self.freq
+
+    def due(self, num_timesteps: int) -> bool:
+        """Whether ``num_timesteps`` passed a multiple of ``freq`` since the last call."""
+        reached = num_timesteps // self.freq
+        if reached <= self._reached:
+            return False
+        self._reached = reached
+        return True
+
+
 class ProtocolEvalCallback(BaseCallback):
     """Evaluate every ``eval_freq`` steps under each protocol of ``envs`` (the first is the primary).
 
@@ -96,16 +118,12 @@ class ProtocolEvalCallback(BaseCallback):
         self.history: dict[str, list[tuple[int, EvaluationResult]]] = {name: [] for name in self.envs}
 
     def _init_callback(self) -> None:
-        self._evaluations_due = self.model.num_timesteps // self.eval_freq
+        self._evaluations = RunStepMultiples(self.eval_freq)
+        self._evaluations.start(self.model.num_timesteps)
 
     def _on_step(self) -> bool:
-        # at each multiple of eval_freq of the run's step count (not of this learn() call's), so that
-        # a run continued with -i from any checkpoint evaluates at the steps the whole run would
-        due = self.num_timesteps // self.eval_freq
-        if due > self._evaluations_due:
-            self._evaluations_due = due
-            if self.num_timesteps >= getattr(self.model, "learning_starts", 0):
-                self.evaluate()
+        if self._evaluations.due(self.num_timesteps) and self.num_timesteps >= getattr(self.model, "learning_starts", 0):
+            self.evaluate()
         return True
 
     @property

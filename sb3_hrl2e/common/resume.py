@@ -15,7 +15,7 @@ from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import CheckpointCallback, EvalCallback, ProgressBarCallback
 from stable_baselines3.common.vec_env import DummyVecEnv
 
-from sb3_hrl2e.common.callbacks import ProtocolEvalCallback
+from sb3_hrl2e.common.callbacks import ProtocolEvalCallback, RunStepMultiples
 from sb3_hrl2e.common.io import REPLAY_BUFFER_FILE, buffers_saved_at
 from sb3_hrl2e.common.progress import progress_callback
 
@@ -40,12 +40,11 @@ class ResumableCheckpointCallback(CheckpointCallback):
 
     def _init_callback(self) -> None:
         super()._init_callback()
-        self._checkpoints_due = self.model.num_timesteps // self.save_freq
+        self._checkpoints = RunStepMultiples(self.save_freq)
+        self._checkpoints.start(self.model.num_timesteps)
 
     def _on_step(self) -> bool:
-        due = self.num_timesteps // self.save_freq
-        if due > self._checkpoints_due:
-            self._checkpoints_due = due
+        if self._checkpoints.due(self.num_timesteps):
             self.model.save(self._checkpoint_path(extension="zip"))
             if self.save_buffers:
                 self.model.save_replay_buffer(os.path.join(self.save_path, REPLAY_BUFFER_FILE))
