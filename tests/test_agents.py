@@ -1,6 +1,9 @@
 """The agents to watch in ``agents/``: each ``<name>.zip`` loads safely and reaches the success rate
 recorded beside it, in ``<name>.evaluation.json`` (what ``sb3-hrl2e evaluate agents/<name>.zip``
-writes: algorithm, env, protocol, episodes, first seed, horizon and success rate)."""
+writes: algorithm, env, protocol, episodes, first seed, horizon, success rate and each episode's
+return). The returns make the check one on skill even for an agent that never succeeds: an agent
+that plays differently (another policy, broken loading, a random actor) moves the ant elsewhere and
+collects another return."""
 
 import json
 from pathlib import Path
@@ -11,11 +14,13 @@ from sb3_hrl2e.cli import evaluate, load_model
 
 AGENTS = Path(__file__).resolve().parents[1] / "agents"
 MAX_BYTES = 5_000_000
+RETURN_TOLERANCE = 0.1  # relative, per episode
 
 
 def check_recorded_success(agent: Path, report: Path) -> None:
     """``agent`` (at most 5 MB) loads with ``safe=True`` and plays its recorded episodes (same env,
-    protocol, horizon and seeds) to the recorded success rate, within one episode: the episodes are
+    protocol, horizon and seeds) to the recorded success rate, within one episode, and to the
+    recorded return of each episode, within ``RETURN_TOLERANCE`` in all but one: the episodes are
     deterministic, but another CPU's float rounding can tip one of them."""
     recorded_path = agent.with_suffix(".evaluation.json")
     assert recorded_path.is_file(), f"{agent} has no {recorded_path.name}: write it with `sb3-hrl2e evaluate {agent} --env <env> -n 5`"
@@ -26,6 +31,12 @@ def check_recorded_success(agent: Path, report: Path) -> None:
     assert abs(replayed["success_rate"] - recorded["success_rate"]) <= 1 / recorded["n_episodes"] + 1e-9, (
         f"{agent}: success rate {replayed['success_rate']} over {recorded['n_episodes']} episodes, "
         f"{recorded['success_rate']} recorded in {recorded_path.name}")
+    off = [(episode, round(replayed_return, 1), round(recorded_return, 1))
+           for episode, (replayed_return, recorded_return) in enumerate(zip(replayed["returns"], recorded["returns"]))
+           if abs(replayed_return - recorded_return) > RETURN_TOLERANCE * abs(recorded_return)]
+    assert len(off) <= 1, (
+        f"{agent}: {len(off)} of {recorded['n_episodes']} episodes' returns differ from those recorded in "
+        f"{recorded_path.name} by more than {RETURN_TOLERANCE:.0%} (episode, replayed, recorded): {off}")
 
 
 @pytest.mark.skipif(not list(AGENTS.glob("*.zip")), reason="agents/ holds no agent yet")
@@ -48,3 +59,10 @@ def test_the_check_passes_a_faithful_record_and_fails_a_wrong_one(tmp_path):
     agent.with_suffix(".evaluation.json").write_text(json.dumps({**recorded, "success_rate": 1.0}))
     with pytest.raises(AssertionError, match=r"success rate 0.0 over 2 episodes, 1.0 recorded in hrl2e.evaluation.json"):
         check_recorded_success(agent, tmp_path / "replayed.json")
+    halved = [0.5 * episode_return for episode_return in recorded["returns"]]
+    agent.with_suffix(".evaluation.json").write_text(json.dumps({**recorded, "returns": halved}))
+    with pytest.raises(AssertionError, match=r"2 of 2 episodes' returns differ .* by more than 10%"):
+        check_recorded_success(agent, tmp_path / "replayed.json")
+    one_off = [halved[0], *recorded["returns"][1:]]
+    agent.with_suffix(".evaluation.json").write_text(json.dumps({**recorded, "returns": one_off}))
+    check_recorded_success(agent, tmp_path / "replayed.json")
