@@ -292,7 +292,7 @@ def plot_returns(returns: dict[tuple[str, int], np.ndarray], env_id: str, out: P
     ax.set_ylabel("episode return" + (f" (mean of the last {smooth} episodes)" if smooth > 1 else ""))
     ax.grid(alpha=0.3)
     ax.legend(loc="lower right", fontsize=7, title="mean over seeds, 95% bootstrap CI", title_fontsize=7)
-    ax.set_title(f"Fig. 3(c): training episode return on {env_id}")
+    ax.set_title(f"Fig. 3(c): training episode return\non {env_id}")
     _save(fig, out, "fig3c_return")
     return fig
 
