@@ -48,15 +48,12 @@ def evaluations_path(run: str | os.PathLike, protocol: Optional[str] = None) -> 
 class RunStepMultiples:
     """Which calls of a callback fall on a new multiple of ``freq`` of the model's step count
     (``num_timesteps``), not of the ``learn()`` call's: a run continued with ``-i`` from any step
-    then acts at the steps the whole run would."""
+    then acts at the steps the whole run would. Made when ``learn()`` begins, at the model's step
+    count ``num_timesteps``."""
 
-    def __init__(self, freq: int):
+    def __init__(self, freq: int, num_timesteps: int):
         self.freq = freq
-        self._reached = 0
-
-    def start(self, num_timesteps: int) -> None:
-        """Set at the model's step count when ``learn()`` begins."""
-        self._reached = num_timesteps // self.freq
+        self._reached = num_timesteps // freq
 
     def due(self, num_timesteps: int) -> bool:
         """Whether ``num_timesteps`` passed a multiple of ``freq`` since the last call."""
@@ -118,8 +115,7 @@ class ProtocolEvalCallback(BaseCallback):
         self.history: dict[str, list[tuple[int, EvaluationResult]]] = {name: [] for name in self.envs}
 
     def _init_callback(self) -> None:
-        self._evaluations = RunStepMultiples(self.eval_freq)
-        self._evaluations.start(self.model.num_timesteps)
+        self._evaluations = RunStepMultiples(self.eval_freq, self.model.num_timesteps)
 
     def _on_step(self) -> bool:
         if self._evaluations.due(self.num_timesteps) and self.num_timesteps >= getattr(self.model, "learning_starts", 0):

@@ -40,8 +40,7 @@ class ResumableCheckpointCallback(CheckpointCallback):
 
     def _init_callback(self) -> None:
         super()._init_callback()
-        self._checkpoints = RunStepMultiples(self.save_freq)
-        self._checkpoints.start(self.model.num_timesteps)
+        self._checkpoints = RunStepMultiples(self.save_freq, self.model.num_timesteps)
 
     def _on_step(self) -> bool:
         if self._checkpoints.due(self.num_timesteps):
