@@ -4,7 +4,8 @@ learning-rate schedules, atomic saving, checked loading, and agents saved for pl
 from __future__ import annotations
 
 import math
-from typing import Any, ClassVar, Optional, Sequence, Union
+from contextlib import contextmanager
+from typing import Any, ClassVar, Iterator, Optional, Sequence, Union
 
 import gymnasium as gym
 import numpy as np
@@ -145,12 +146,15 @@ class HierarchicalAlgorithm(PlayingMixin, CheckedSaveLoadMixin, OffPolicyAlgorit
         verbose: int,
         seed: Optional[int],
         device: Union[th.device, str],
+        init_seed: Optional[int] = None,
     ):
         """Check and store the TD3 settings both levels share, then build the env as SB3 does."""
         name = type(self).__name__
         check_positive_integers(batch_size=batch_size, buffer_size=buffer_size, policy_delay=policy_delay,
                                 stats_window_size=stats_window_size)
         check_non_negative_integers(learning_starts=learning_starts)
+        if init_seed is not None:
+            check_non_negative_integers(init_seed=init_seed)
         check_learning_rates(learning_rate=learning_rate, actor_learning_rate=actor_learning_rate)
         check_fractions(tau=tau, gamma=gamma)
         if batch_size > buffer_size:
@@ -191,6 +195,7 @@ class HierarchicalAlgorithm(PlayingMixin, CheckedSaveLoadMixin, OffPolicyAlgorit
             sde_support=False,
             supported_action_spaces=(gym.spaces.Box,),
         )
+        self.init_seed = init_seed
         self.actor_learning_rate = actor_learning_rate
         self.policy_delay = policy_delay
         for key, value in noises.items():
@@ -252,6 +257,19 @@ class HierarchicalAlgorithm(PlayingMixin, CheckedSaveLoadMixin, OffPolicyAlgorit
 
     def _record_train_stats(self) -> None:
         """Log what the algorithm tracks beside the losses (after each ``train()`` call)."""
+
+    @contextmanager
+    def _initialisation_seeded(self) -> Iterator[None]:
+        """Build the networks inside this: their initial weights come from ``init_seed`` when it is
+        set and differs from ``seed``, in a forked torch CPU generator, so the run's own stream
+        (seeded by ``seed``: env, warm-up, exploration, sampling, gate draws) is the same whatever
+        ``init_seed`` is. With ``init_seed`` unset or equal to ``seed`` nothing changes."""
+        if self.init_seed is None or self.init_seed == self.seed:
+            yield
+            return
+        with th.random.fork_rng(devices=[]):  # networks are built on the CPU, then moved
+            th.manual_seed(self.init_seed)
+            yield
 
     def _soft_update(self, *pairs: tuple[th.nn.Module, th.nn.Module]) -> None:
         """Eq. 4: ``target <- tau * online + (1 - tau) * target`` for each ``(online, target)`` pair."""

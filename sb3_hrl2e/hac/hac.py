@@ -177,7 +177,10 @@ class HAC(HierarchicalAlgorithm):
     :param stats_window_size: episodes averaged in the rollout logs
     :param tensorboard_log: TensorBoard log folder
     :param verbose: 0 silent, 1 training info, 2 debug
-    :param seed: random seed
+    :param seed: random seed of the run: env, warm-up, exploration, sampling, draws (and the
+        networks' initial weights unless ``init_seed`` is set)
+    :param init_seed: seed of the networks' initial weights alone (None: ``seed``); the run's other
+        random draws are the same whatever it is
     :param device: torch device (``"auto"``, ``"cpu"``, ``"cuda"``)
     :param _init_setup_model: build the networks now (False when loading)
     """
@@ -224,6 +227,7 @@ class HAC(HierarchicalAlgorithm):
         tensorboard_log: Optional[str] = None,
         verbose: int = 0,
         seed: Optional[int] = None,
+        init_seed: Optional[int] = None,
         device: Union[th.device, str] = "auto",
         _init_setup_model: bool = True,
     ):
@@ -262,6 +266,7 @@ class HAC(HierarchicalAlgorithm):
             verbose=verbose,
             seed=seed,
             device=device,
+            init_seed=init_seed,
         )
         self.c = c
         self.goal_threshold = goal_threshold
@@ -302,25 +307,26 @@ class HAC(HierarchicalAlgorithm):
         self._setup_lr_schedule()
         self.actor_lr_schedule = as_schedule(self.actor_learning_rate)
         self.set_random_seed(self.seed)
-        self.policy = self.policy_class(
-            self.observation_space,
-            self.action_space,
-            self.lr_schedule,
-            state_dim=self.state_dim,
-            goal_indices=self.goal_indices,
-            subgoal_low=self.subgoal_range[0],
-            subgoal_high=self.subgoal_range[1],
-            end_goal=self.end_goal,
-            c=self.c,
-            goal_threshold=self.goal_threshold,
-            high_level_q_bound=self.high_level_q_bound,
-            low_level_q_bound=float(self.c),
-            subgoal_test_rate=self.subgoal_test_rate,
-            q_output=self.q_output,
-            subgoal_reach=self.subgoal_reach,
-            actor_learning_rate=self.actor_lr_schedule(1),
-            **self.policy_kwargs,
-        ).to(self.device)
+        with self._initialisation_seeded():
+            self.policy = self.policy_class(
+                self.observation_space,
+                self.action_space,
+                self.lr_schedule,
+                state_dim=self.state_dim,
+                goal_indices=self.goal_indices,
+                subgoal_low=self.subgoal_range[0],
+                subgoal_high=self.subgoal_range[1],
+                end_goal=self.end_goal,
+                c=self.c,
+                goal_threshold=self.goal_threshold,
+                high_level_q_bound=self.high_level_q_bound,
+                low_level_q_bound=float(self.c),
+                subgoal_test_rate=self.subgoal_test_rate,
+                q_output=self.q_output,
+                subgoal_reach=self.subgoal_reach,
+                actor_learning_rate=self.actor_lr_schedule(1),
+                **self.policy_kwargs,
+            ).to(self.device)
         g, s = len(self.goal_indices), self.state_dim
         box = lambda n: gym.spaces.Box(-np.inf, np.inf, (n,), np.float32)  # noqa: E731
         self.replay_buffer = ReplayBuffer(self.buffer_size, box(s + g), self.action_space, self.device, n_envs=1, handle_timeout_termination=False)

@@ -194,7 +194,10 @@ class HRL2E(HierarchicalAlgorithm):
     :param stats_window_size: episodes averaged in the rollout logs
     :param tensorboard_log: TensorBoard log folder
     :param verbose: 0 silent, 1 training info, 2 debug
-    :param seed: random seed
+    :param seed: random seed of the run: env, warm-up, exploration, sampling, draws (and the
+        networks' initial weights unless ``init_seed`` is set)
+    :param init_seed: seed of the networks' initial weights alone (None: ``seed``); the run's other
+        random draws are the same whatever it is
     :param device: torch device (``"auto"``, ``"cpu"``, ``"cuda"``)
     :param _init_setup_model: build the networks now (False when loading)
     """
@@ -249,6 +252,7 @@ class HRL2E(HierarchicalAlgorithm):
         tensorboard_log: Optional[str] = None,
         verbose: int = 0,
         seed: Optional[int] = None,
+        init_seed: Optional[int] = None,
         device: Union[th.device, str] = "auto",
         _init_setup_model: bool = True,
     ):
@@ -295,6 +299,7 @@ class HRL2E(HierarchicalAlgorithm):
             verbose=verbose,
             seed=seed,
             device=device,
+            init_seed=init_seed,
         )
         self.n_low_level_policies = n_low_level_policies
         self.c = c
@@ -363,22 +368,23 @@ class HRL2E(HierarchicalAlgorithm):
         self.actor_lr_schedule = as_schedule(self.actor_learning_rate)
         self.gate_lr_schedule = as_schedule(self.gate_learning_rate)
         self.set_random_seed(self.seed)
-        self.policy = self.policy_class(
-            self.observation_space,
-            self.action_space,
-            self.lr_schedule,
-            state_dim=self.state_dim,
-            goal_indices=self.goal_indices,
-            goal_bound=self.goal_bound,
-            c=self.c,
-            n_low_level_policies=self.n_low_level_policies,
-            gate_input=self.gate_input,
-            critic_input_units=self.critic_input_units,
-            target_noise_draw=self.target_noise_draw,
-            actor_learning_rate=self.actor_lr_schedule(1),
-            gate_learning_rate=self.gate_lr_schedule(1),
-            **self.policy_kwargs,
-        ).to(self.device)
+        with self._initialisation_seeded():
+            self.policy = self.policy_class(
+                self.observation_space,
+                self.action_space,
+                self.lr_schedule,
+                state_dim=self.state_dim,
+                goal_indices=self.goal_indices,
+                goal_bound=self.goal_bound,
+                c=self.c,
+                n_low_level_policies=self.n_low_level_policies,
+                gate_input=self.gate_input,
+                critic_input_units=self.critic_input_units,
+                target_noise_draw=self.target_noise_draw,
+                actor_learning_rate=self.actor_lr_schedule(1),
+                gate_learning_rate=self.gate_lr_schedule(1),
+                **self.policy_kwargs,
+            ).to(self.device)
         goal_dim = len(self.goal_indices)
         act_dim = self.action_space.shape[0]
         low_obs = gym.spaces.Box(-np.inf, np.inf, (self.state_dim + goal_dim,), np.float32)
