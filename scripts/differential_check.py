@@ -21,8 +21,10 @@ actions on the env, random goals) and handed to both codes. The random parts are
 draws: target-smoothing noise (their ``np.random.normal`` in ``en_update`` and ``step_update_h``,
 our ``smoothed``) and the correction's 8 Gaussian candidates per sample (their
 ``off_policy_correction``, our ``_gaussian_samples``). ``--tau 0`` freezes every target network in
-both codes, which takes away the one known difference in order: their members are updated one
-after another, and member j's soft-updated target already enters member j+1's Eq. 12 target.
+both codes, which takes away the one difference in order: their members are updated one after
+another, and member j's soft-updated target already enters member j+1's Eq. 12 target;
+``--ensemble-update sequential`` gives our HRL2E that order. ``--float64`` runs both codes in
+float64, where rounding differences no longer grow into visible ones.
 
 Reported per parameter tensor: the largest absolute difference and the relative difference
 ``max|ours - theirs| / max|theirs|``, after the first update and after ``--updates``; the losses
@@ -329,7 +331,7 @@ def one_update(model: Any, theirs: dict[str, Any], modules: dict[str, types.Modu
     low_theirs, low_ours = batches.low()
     z_low = rng.standard_normal((k, 1, a_dim))
     draws_theirs.push(*[z_low[m, 0] for m in range(k)])
-    draws_ours.push(z_low)
+    draws_ours.push(*([z_low[m:m + 1] for m in range(k)] if model.ensemble_update == "sequential" else [z_low]))
     buffer = QueueBuffer()
     buffer.batches = low_theirs
     _, critic_l, actor_l = modules["ensemble"].Ensemble_utils.en_update(None, buffer, b, total_it, params, theirs["agents"])
@@ -400,7 +402,7 @@ def run(args: argparse.Namespace) -> list[str]:
     if args.float64:
         th.set_default_dtype(th.float64)
     entry = entry_for(load_config(config_path("hrl2e")), ENV_ID)
-    model = build_model("hrl2e", ENV_ID, entry, init_seed=args.seed, tau=args.tau)
+    model = build_model("hrl2e", ENV_ID, entry, init_seed=args.seed, tau=args.tau, ensemble_update=args.ensemble_update)
     rng = np.random.default_rng(args.seed)
     params = their_params(args.batch_size, args.tau, float(model.action_space.high[0]), list(model.goal_bound),
                           model.action_space.shape[0], len(model.goal_indices))
@@ -423,6 +425,7 @@ def run(args: argparse.Namespace) -> list[str]:
     probe = rng.choice(len(pools["states"]), size=200, replace=False)
     chosen = picks(model, theirs, modules, pools["states"][probe], batches.goals(200))
     lines = [f"Differential check: {args.updates} updates, batch {args.batch_size}, tau {args.tau}, seed {args.seed}, "
+             f"ensemble_update {args.ensemble_update}, "
              f"{th.get_default_dtype()}, "
              f"{args.env_steps} env steps of data ({ENV_ID}, torch {th.__version__}).", ""]
     lines += table(first, last)
@@ -444,6 +447,8 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--tau", type=float, default=0.005, help="0 freezes every target network in both codes")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--env-steps", type=int, default=3000, help="random-action env steps the batches are drawn from")
+    parser.add_argument("--ensemble-update", default="simultaneous", choices=["simultaneous", "sequential"],
+                        help="our HRL2E's ensemble_update (the preset's: simultaneous)")
     parser.add_argument("--float64", action="store_true",
                         help="both codes in float64: what is left is method, not rounding amplified by Adam's first steps")
     parser.add_argument("--out", help="also write the report (markdown) here")

@@ -28,9 +28,11 @@ from sb3_hrl2e.common.buffers import GateDatabase, HighLevelReplayBuffer
 from sb3_hrl2e.common.correction import CORRECTION_VARIANTS, authors_off_policy_correction, off_policy_correction
 from sb3_hrl2e.common.goals import gate_score, goal_transition, intrinsic_reward, projected_displacement
 from sb3_hrl2e.common.numerics import NonFiniteError
+from sb3_hrl2e.hrl2e.sequential import check_plain_adam, sequential_targets
 from sb3_hrl2e.hrl2e.policies import (
     CRITIC_INPUT_UNITS,
     ENSEMBLE_TARGETS,
+    ENSEMBLE_UPDATES,
     GATE_INPUTS,
     TARGET_NOISE_DRAWS,
     HierarchyState,
@@ -97,6 +99,11 @@ class HRL2E(HierarchicalAlgorithm):
       target evaluations; with ``shared_minibatch=True`` and ``"own_action"`` the target is shared
       by all members and costs K.
     - Independent mini-batches per member (paper, authors' code) unless ``shared_minibatch=True``.
+    - Eq. 12's targets of all members from the same target critics (``ensemble_update=
+      "simultaneous"``, the paper's formula); ``"sequential"`` is the authors' order, where member
+      k's target already sees members 0..k-1's soft-updated target critics (``ensemble.py``
+      ``en_update`` ~lines 88-131; :mod:`sb3_hrl2e.hrl2e.sequential`; found by
+      ``scripts/differential_check.py``). It costs K - 1 extra critic and target passes per update.
     - Eq. 14 is used with the sign of the text ("negative Euclidean distance"): a score is
       ``-||g_t - (f(s_{t+c}) - f(s_t))||``, higher is better, and Eq. 13 picks the argmax.
     - The low-level transition stored at a segment boundary has next goal ``h(s, g, s')`` (Eq. 5),
@@ -182,6 +189,7 @@ class HRL2E(HierarchicalAlgorithm):
         goal range or ``"normal"`` (authors: ``N(0, 1) * bound``, clipped)
     :param ensemble_target: reading of Eq. 12, ``"member_action"`` or ``"own_action"`` (see above)
     :param shared_minibatch: one mini-batch for all members instead of one each
+    :param ensemble_update: ``"simultaneous"`` (Eq. 12) or ``"sequential"`` (authors' member order, see above)
     :param correction_variant: ``"hiro"`` (Eq. 11) or ``"authors"`` (their code, see above)
     :param critic_input_units: ``"normalized"`` or ``"env"`` (the authors' critics' input units)
     :param gate_score_label: ``"distance"`` (Eq. 14) or ``"dcos"`` (the authors' gate label)
@@ -241,6 +249,7 @@ class HRL2E(HierarchicalAlgorithm):
         warmup_goal_distribution: str = "uniform",
         ensemble_target: str = "member_action",
         shared_minibatch: bool = False,
+        ensemble_update: str = "simultaneous",
         correction_variant: str = "hiro",
         critic_input_units: str = "normalized",
         gate_score_label: str = "distance",
@@ -273,6 +282,12 @@ class HRL2E(HierarchicalAlgorithm):
             low_level_done_threshold=low_level_done_threshold,
         )
         check_one_of("correction_variant", correction_variant, CORRECTION_VARIANTS)
+        check_one_of("ensemble_update", ensemble_update, ENSEMBLE_UPDATES)
+        if ensemble_update == "sequential" and ensemble_target != "member_action":
+            raise ValueError(
+                f"ensemble_update='sequential' is the authors' order and takes their reading of Eq. 12, "
+                f"ensemble_target='member_action'; got ensemble_target={ensemble_target!r}"
+            )
         check_one_of("critic_input_units", critic_input_units, CRITIC_INPUT_UNITS)
         check_one_of("gate_score_label", gate_score_label, tuple(GATE_SCORE_LABELS))
         check_one_of("target_noise_draw", target_noise_draw, TARGET_NOISE_DRAWS)
@@ -315,6 +330,7 @@ class HRL2E(HierarchicalAlgorithm):
         self.warmup_goal_distribution = warmup_goal_distribution
         self.ensemble_target = ensemble_target
         self.shared_minibatch = shared_minibatch
+        self.ensemble_update = ensemble_update
         self.correction_variant = correction_variant
         self.critic_input_units = critic_input_units
         self.gate_score_label = gate_score_label
@@ -385,6 +401,8 @@ class HRL2E(HierarchicalAlgorithm):
                 gate_learning_rate=self.gate_lr_schedule(1),
                 **self.policy_kwargs,
             ).to(self.device)
+        if self.ensemble_update == "sequential":
+            check_plain_adam(self.policy.low_level.critic.optimizer)
         goal_dim = len(self.goal_indices)
         act_dim = self.action_space.shape[0]
         low_obs = gym.spaces.Box(-np.inf, np.inf, (self.state_dim + goal_dim,), np.float32)
@@ -565,17 +583,25 @@ class HRL2E(HierarchicalAlgorithm):
         """One TD3 update of all K members together (Algorithm 1, lines 25-26)."""
         ensemble, k = self.policy.low_level, self.n_low_level_policies
         obs, actions, next_obs, rewards, dones = self._low_level_batch(batch_size)
-        with th.no_grad():
-            target, spread = ensemble.target(  # Eq. 12: ensemble-averaged clipped double-Q target
-                next_obs, rewards, dones, self.gamma, self.low_level_target_policy_noise, self.low_level_target_noise_clip,
-                self.ensemble_target,
-            )
+        noise = (self.low_level_target_policy_noise, self.low_level_target_noise_clip)
+        soft_updates = self._n_updates % self.policy_delay == 0
+        if self.ensemble_update == "sequential" and soft_updates and k > 1:
+            if obs.dim() == 2:  # one shared batch: each member's copy of it
+                obs, actions, next_obs = (x.expand(k, -1, -1) for x in (obs, actions, next_obs))
+                rewards, dones = rewards.expand(k, -1), dones.expand(k, -1)
+            # Eq. 12 member by member, each after the earlier members' Eq. 4 (the authors' order)
+            target, spread = sequential_targets(ensemble, obs, actions, next_obs, rewards, dones, self.gamma, *noise, self.tau)
+        else:
+            with th.no_grad():
+                target, spread = ensemble.target(  # Eq. 12: ensemble-averaged clipped double-Q target
+                    next_obs, rewards, dones, self.gamma, *noise, self.ensemble_target,
+                )
         critic_loss = ensemble.critic_loss(obs, actions, target)  # Eq. 2, per member and twin
         logs = {
             "train/low/critic_loss": self._gradient_step(ensemble.critic, critic_loss, "low-level critic loss") / k,
             "train/low/q_spread": spread.item(),
         }
-        if self._n_updates % self.policy_delay == 0:
+        if soft_updates:
             actor_loss = ensemble.actor_loss(obs)  # Eq. 3 for every member
             logs["train/low/actor_loss"] = self._gradient_step(ensemble.actor, actor_loss, "low-level actor loss") / k
             self._soft_update((ensemble.critic, ensemble.critic_target), (ensemble.actor, ensemble.actor_target))  # Eq. 4

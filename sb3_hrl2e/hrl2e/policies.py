@@ -32,6 +32,7 @@ from sb3_hrl2e.common.vectorized import VectorizedMLP, frozen_copy, without_para
 
 GATE_INPUTS = ("state", "position")
 ENSEMBLE_TARGETS = ("member_action", "own_action")
+ENSEMBLE_UPDATES = ("simultaneous", "sequential")
 CRITIC_INPUT_UNITS = ("normalized", "env")
 TARGET_NOISE_DRAWS = ("per_sample", "per_batch")
 
@@ -178,6 +179,17 @@ class LowLevelEnsemble(nn.Module):
             min_q = self.q(self.critic_inputs(flat_obs.expand(k, -1, -1), next_actions), target=True).min(dim=0).values  # (K, N)
             target_q = min_q.mean(dim=0).view(next_obs.shape[:-1])  # Eq. 12: mean over the K members
         return rewards + (1 - dones) * gamma * target_q, min_q.std(dim=0, correction=0).mean()
+
+    def member_target(self, member: int, next_obs: th.Tensor, rewards: th.Tensor, dones: th.Tensor, gamma: float,
+                      noise_std: float, noise_clip: float, critic_target: Optional[nn.Module] = None) -> tuple[th.Tensor, th.Tensor]:
+        """Eq. 12 (``"member_action"`` reading) for one member's batch alone: member ``member``'s target
+        action, all K target critics (``critic_target``, default the ensemble's own). next_obs (B, D),
+        rewards and dones (B,) -> target (B,) and the spread over members of the target min-Q."""
+        next_actions = smoothed(self.act(next_obs, members=slice(member, member + 1), target=True), noise_std, noise_clip,
+                                self.noise_draw)[0]  # (B, A)
+        critic = self.critic_target if critic_target is None else critic_target
+        min_q = critic(self.critic_inputs(next_obs, next_actions)).view(2, self.n_members, -1).min(dim=0).values  # (K, B)
+        return rewards + (1 - dones) * gamma * min_q.mean(dim=0), min_q.std(dim=0, correction=0).mean()
 
     def critic_loss(self, obs: th.Tensor, actions: th.Tensor, target: th.Tensor) -> th.Tensor:
         """Eq. 2 per member and twin, summed over members (so each member gets its own loss's gradient):
