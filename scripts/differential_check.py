@@ -273,7 +273,7 @@ class Batches:
         r = intrinsic_reward(pos, g, pos2).astype(np.float32)[..., None]  # Eq. 8
         d = (np.linalg.norm(g, axis=-1) <= 1.5).astype(np.float32)[..., None]  # their done_judge_low
         t = as_default_dtype
-        theirs = [(t(s[m]), t(g[m]), t(a[m] * self.max_action), t(r[m]), t(s2[m]), t(g2[m]), t(d[m]), th.ones(self.b, self.k))
+        theirs = [(t(s[m]), t(g[m]), t(a[m]) * self.max_action, t(r[m]), t(s2[m]), t(g2[m]), t(d[m]), th.ones(self.b, self.k))
                   for m in range(self.k)]
         flat = lambda x: t(x.reshape(self.k * self.b, -1))  # noqa: E731
         ours = ReplayBufferSamples(flat(np.concatenate([s, g], -1)), flat(a), flat(np.concatenate([s2, g2], -1)), flat(d), flat(r))
@@ -288,8 +288,9 @@ class Batches:
         reward = self.rng.normal(-200.0, 50.0, size=(self.b, 1)).astype(np.float32)  # a sum of c env rewards
         done = (self.rng.random((self.b, 1)) < 0.05).astype(np.float32)
         t = as_default_dtype
-        theirs = (t(seq[:, 0]), t(g), t(reward), t(seq[:, -1]), t(done), t(seq[:, :-1]), t(acts * self.max_action))
-        ours = HighLevelSamples(t(seq[:, 0]), t(g / self.p["bound"]), t(0.1 * reward), t(seq[:, -1]), t(done), t(seq), t(acts),
+        # unit changes in torch's dtype, as each code makes them (float32 rounding would differ)
+        theirs = (t(seq[:, 0]), t(g), t(reward), t(seq[:, -1]), t(done), t(seq[:, :-1]), t(acts) * self.max_action)
+        ours = HighLevelSamples(t(seq[:, 0]), t(g) / t(self.p["bound"]), 0.1 * t(reward), t(seq[:, -1]), t(done), t(seq), t(acts),
                                 th.ones(self.b, self.c, dtype=th.bool))
         return theirs, ours
 
