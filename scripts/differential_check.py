@@ -430,8 +430,9 @@ def run(args: argparse.Namespace) -> list[str]:
              f"{th.get_default_dtype()}, "
              f"{args.env_steps} env steps of data ({ENV_ID}, torch {th.__version__}).", ""]
     lines += table(first, last)
-    worst = max(last, key=lambda row: row[2])
-    lines += ["", f"Largest relative difference after {args.updates} updates: {worst[2]:.2e} ({worst[0]}).", "",
+    worst_first, worst = (max(rows, key=lambda row: row[2]) for rows in (first, last))
+    lines += ["", f"Largest relative difference after 1 update: {worst_first[2]:.2e} ({worst_first[0]}); "
+              f"after {args.updates} updates: {worst[2]:.2e} ({worst[0]}).", "",
               "| loss | update 1 | update N |", "|---|---|---|"]
     for key in losses[0]:
         lines.append(f"| {key} | {losses[0][key]:.6g} | {losses[-1][key]:.6g} |")
