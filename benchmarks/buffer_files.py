@@ -18,7 +18,7 @@ import time
 import numpy as np
 
 import envs
-from sb3_hrl2e import zoo
+from sb3_hrl2e.zoo import register
 
 ENV_ID = "hrl2e/AntMazeHRL2E-v0"
 
@@ -46,8 +46,8 @@ def main() -> None:
     parser.add_argument("--algo", default="hrl2e", choices=["hrl2e", "hiro", "hac"])
     parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args()
-    entry = zoo.entry_for(zoo.load_config(zoo.config_path(args.algo)), ENV_ID)
-    model = zoo.build_model(args.algo, envs.resolve_env_id(ENV_ID), entry)
+    entry = register.entry_for(register.load_config(register.config_path(args.algo)), ENV_ID)
+    model = register.build_model(args.algo, envs.resolve_env_id(ENV_ID), entry)
     fill(model, np.random.default_rng(0))
     print(f"{args.algo} preset on {ENV_ID}, buffers of {model.buffer_size} transitions, best of {args.repeats}")
     print(f"{'format':8s} {'save s':>8s} {'load s':>8s} {'size MB':>8s}")

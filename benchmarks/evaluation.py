@@ -18,7 +18,7 @@ import time
 import torch as th
 
 import envs
-from sb3_hrl2e import zoo
+from sb3_hrl2e.zoo import register
 from sb3_hrl2e.common.evaluation import evaluate_success, evaluate_success_batched, make_evaluation_env
 
 ENV_ID = "hrl2e/AntMazeHRL2E-v0"
@@ -32,8 +32,8 @@ def main() -> None:
     parser.add_argument("--algo", default="hrl2e", choices=["hrl2e", "hiro"])
     args = parser.parse_args()
     th.set_num_threads(args.threads)
-    entry = zoo.entry_for(zoo.load_config(zoo.config_path(args.algo)), ENV_ID)
-    model = zoo.build_model(args.algo, envs.resolve_env_id(ENV_ID), entry)
+    entry = register.entry_for(register.load_config(register.config_path(args.algo)), ENV_ID)
+    model = register.build_model(args.algo, envs.resolve_env_id(ENV_ID), entry)
     n = args.episodes
     print(f"{args.algo} preset on {ENV_ID}, {n} episodes of {args.steps} steps, {args.threads} thread(s)")
     print(f"{'protocol':16s} {'one at a time':>14s} {'batched':>9s} {'speed-up':>9s}")

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sb3_hrl2e.runs import learning_starts_of
+from sb3_hrl2e.zoo.runs import learning_starts_of
 
 
 def collect(label: str, run: Path, out: Path) -> dict[str, np.ndarray]:

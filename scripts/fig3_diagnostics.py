@@ -27,7 +27,7 @@ import numpy as np
 
 from sb3_hrl2e.common.safe_load import read_agent_data
 
-#: the algorithms whose agents issue relative goals g (``sb3_hrl2e.trajectories``' ``relative_goals``)
+#: the algorithms whose agents issue relative goals g (``sb3_hrl2e.zoo.trajectories``' ``relative_goals``)
 GOAL_ALGORITHMS = ("HRL2E", "HIRO")
 ROW = re.compile(r"^\|\s+(\S+)\s+\|\s+(\S+)\s+\|$")
 SECTION = re.compile(r"^\|\s(\S+)/\s+\|\s+\|$")
@@ -63,9 +63,9 @@ def write_training_csv(tables: list[dict[str, float]], path: Path) -> None:
 
 def goal_statistics(agent: Path, env_id: str, episodes: int, seed: int) -> dict:
     """Relative goals issued and members chosen by the deterministic policy of ``agent``."""
-    from sb3_hrl2e.cli import load_model
+    from sb3_hrl2e.zoo.cli import load_model
     from sb3_hrl2e.common.evaluation import make_evaluation_env
-    from sb3_hrl2e.trajectories import play
+    from sb3_hrl2e.zoo.trajectories import play
 
     _, model = load_model(agent, env=env_id)
     env = make_evaluation_env(env_id, "hrl2e")

@@ -10,7 +10,7 @@ return and closest distance are the episode means under the ``hrl2e`` protocol; 
 a protocol was not evaluated), its evaluations, ``<algo>_seed<N>_evaluations.npz`` and
 ``<algo>_seed<N>_evaluations_authors-replan.npz``, and its training episodes from the run's SB3
 Monitor file, ``<algo>_seed<N>_episodes.csv`` with ``episode,end_step,return,length,success``
-(all joined across ``-i`` continuations, :mod:`sb3_hrl2e.runs`). Results of other code collected by
+(all joined across ``-i`` continuations, :mod:`sb3_hrl2e.zoo.runs`). Results of other code collected by
 hand (``authors-code_seed<N>.csv``: ``step,success_authors_replan``, their ``evaluate()``) are drawn
 too. Runs of the earlier preset (code 6326ba2) are filed as ``<algo>-earlier_seed<N>...``: they are
 drawn and tabulated per seed, labelled, and left out of every figure and number over seeds.
@@ -19,7 +19,7 @@ Redrawing, x = steps after the random warm-up (the paper's axis; the warm-up is 
 ``learning_starts``):
 
 - ``fig3a_success.png``/``.svg``: Fig. 3(a) over seeds, one panel per protocol, per algorithm the
-  mean success rate with its 95 % bootstrap band (:func:`sb3_hrl2e.metrics.mean_band`, over the
+  mean success rate with its 95 % bootstrap band (:func:`sb3_hrl2e.zoo.metrics.mean_band`, over the
   evaluations every seed reached), and the paper's points;
 - ``fig3a_seeds.png``/``.svg``: the same panels with one line per seed;
 - ``fig3c_return.png``/``.svg``: Fig. 3(c), the training episode return against episodes, per
@@ -29,7 +29,7 @@ Redrawing, x = steps after the random warm-up (the paper's axis; the warm-up is 
   markdown table of ``docs/results/fig3/README.md``);
 - ``statistics.csv`` / ``statistics.md``: per algorithm and protocol at its paper's points, over the
   seeds that reached the point: mean and IQM with 95 % bootstrap CIs, and P(HRL2E > algorithm)
-  with its CI (Agarwal et al., NeurIPS 2021; :mod:`sb3_hrl2e.metrics`);
+  with its CI (Agarwal et al., NeurIPS 2021; :mod:`sb3_hrl2e.zoo.metrics`);
 - ``first_success.csv`` / ``first_success.md``: per run and protocol, the first evaluation with a
   positive success rate (the paper's headline metric), or none up to its last evaluation;
 - ``README.md``, where ``--out`` has one: its copies of the three markdown tables are replaced by the
@@ -48,9 +48,9 @@ from typing import Optional
 import numpy as np
 
 import envs
-from sb3_hrl2e import zoo
-from sb3_hrl2e.runs import TrainingEpisodes, evaluation_history, final_runs, seed_of, training_episodes
-from sb3_hrl2e.metrics import first_success, improvement_estimate, iqm_estimate, mean_estimate
+from sb3_hrl2e.zoo import register
+from sb3_hrl2e.zoo.runs import TrainingEpisodes, evaluation_history, final_runs, seed_of, training_episodes
+from sb3_hrl2e.zoo.metrics import first_success, improvement_estimate, iqm_estimate, mean_estimate
 
 # The HRL2E paper's Fig. 3(a) (AntMaze success rate, mean of 5 seeds), read off by eye from the
 # authors' published figure (github qin-you/HRL2E, readme_data/results.png); x = steps after the
@@ -253,7 +253,7 @@ def plot_seeds(found: dict, warmup: int, env_id: str, out: Path):
 def plot_means(found: dict, warmup: int, env_id: str, out: Path):
     """``fig3a_success``: per algorithm and protocol the mean over seeds with its 95 % bootstrap
     band, and the paper's points. Returns the figure."""
-    from sb3_hrl2e.plots import draw_mean
+    from sb3_hrl2e.zoo.plots import draw_mean
 
     fig, (axes,) = _figure(len(PROTOCOLS))
     means = over_seeds(found, warmup)
@@ -273,7 +273,7 @@ def plot_returns(returns: dict[tuple[str, int], np.ndarray], env_id: str, out: P
     """``fig3c_return``: Fig. 3(c), per algorithm the mean training episode return over seeds
     against episodes (over the episodes every seed reached), with its 95 % bootstrap band; each run
     first averaged over ``smooth`` episodes (a trailing window; 1: as recorded). Returns the figure."""
-    from sb3_hrl2e.plots import draw_mean
+    from sb3_hrl2e.zoo.plots import draw_mean
 
     if smooth < 1:
         raise ValueError(f"--smooth must be a number of episodes >= 1, got {smooth}")
@@ -472,7 +472,7 @@ def main() -> None:
         for algo in args.algos:
             for run in final_runs(args.folder, algo, env_id):
                 collect(run, algo, args.out)
-    warmup = int(zoo.entry_for(zoo.load_config(zoo.config_path("hrl2e")), env_id)["learning_starts"])
+    warmup = int(register.entry_for(register.load_config(register.config_path("hrl2e")), env_id)["learning_starts"])
     found = curves(args.out)
     plot_means(found, warmup, env_id, args.out)
     plot_seeds(found, warmup, env_id, args.out)

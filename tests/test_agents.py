@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from sb3_hrl2e.cli import evaluate, load_model
+from sb3_hrl2e.zoo.cli import evaluate, load_model
 
 AGENTS = Path(__file__).resolve().parents[1] / "agents"
 MAX_BYTES = 5_000_000

@@ -7,13 +7,13 @@ import json
 import numpy as np
 import pytest
 
-from sb3_hrl2e import cli, train, zoo
+from sb3_hrl2e.zoo import cli, register, train
 from sb3_hrl2e.common.evaluation import make_evaluation_env
-from sb3_hrl2e.plots import plot_success
-from sb3_hrl2e.runs import load_success_curves
-from sb3_hrl2e.sweep.grid import make_config, trial_argv
-from sb3_hrl2e.trajectories import play
-from sb3_hrl2e.video import marker_position
+from sb3_hrl2e.zoo.plots import plot_success
+from sb3_hrl2e.zoo.runs import load_success_curves
+from sb3_hrl2e.zoo.sweep.grid import make_config, trial_argv
+from sb3_hrl2e.zoo.trajectories import play
+from sb3_hrl2e.zoo.video import marker_position
 
 ENV_ID = "hrl2e/AntFall-v0"
 TINY = ["learning_starts:100", "batch_size:16", "buffer_size:1000", 'policy_kwargs:"dict(net_arch=[16])"']
@@ -36,7 +36,7 @@ def logs(tmp_path_factory):
 @pytest.mark.parametrize("algo", ALGOS)
 def test_launcher_runs_and_evaluates_on_antfall(logs, algo, tmp_path):
     run = logs / algo / "hrl2e-AntFall-v0_1"
-    model = zoo.ALGORITHMS[algo].load(run / "hrl2e-AntFall-v0.zip")
+    model = register.ALGORITHMS[algo].load(run / "hrl2e-AntFall-v0.zip")
     assert model.num_timesteps == 200 and model.goal_indices == [0, 1, 2]
     data = np.load(run / "evaluations.npz")
     # the ant starts at (0, 0, ~4.7) on the platform, ~27 from the target, and cannot get far in 20 steps

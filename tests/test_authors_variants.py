@@ -9,7 +9,7 @@ from sb3_hrl2e import HIRO, HRL2E
 from sb3_hrl2e.common.correction import authors_off_policy_correction, off_policy_correction
 from sb3_hrl2e.common.goals import gate_score, projected_displacement
 from sb3_hrl2e.hrl2e.policies import LowLevelEnsemble, smoothed
-from sb3_hrl2e.zoo import config_path, load_config
+from sb3_hrl2e.zoo.register import config_path, load_config
 from tests.test_equations import SMALL, member_forward
 from tests.toy_env import PointEnv
 

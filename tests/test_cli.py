@@ -9,11 +9,11 @@ import numpy as np
 import pytest
 
 from sb3_hrl2e import HRL2E
-from sb3_hrl2e.cli import build_parser, latest_model, load_model
-from sb3_hrl2e.cli import main as cli_main
-from sb3_hrl2e.plots import plot_success
-from sb3_hrl2e.runs import load_success_curves
-from sb3_hrl2e.video import count_frames
+from sb3_hrl2e.zoo.cli import build_parser, latest_model, load_model
+from sb3_hrl2e.zoo.cli import main as cli_main
+from sb3_hrl2e.zoo.plots import plot_success
+from sb3_hrl2e.zoo.runs import load_success_curves
+from sb3_hrl2e.zoo.video import count_frames
 
 
 def _write_logs(folder, algo, env_name, seed, rates, episodes=4):
@@ -103,7 +103,7 @@ def test_video_writes_a_playable_file(saved_model, tmp_path, suffix, needs_gl, c
 
 
 def test_video_follows_by_default_looking_from_the_start_towards_the_target():
-    from sb3_hrl2e.video import follow_azimuth
+    from sb3_hrl2e.zoo.video import follow_azimuth
 
     assert build_parser().parse_args(["video"]).camera == "follow"
     start = np.array([0.05, -0.05, 0.75])
@@ -123,7 +123,7 @@ def _record_watched(model, camera, out):
     """Record 20 steps of AntMaze from ``camera``, noting at each rendered frame the camera's lookat
     and distance and the torso's position; returns them with the frames."""
     from sb3_hrl2e.common.evaluation import make_evaluation_env
-    from sb3_hrl2e.video import record_episode, torso_position
+    from sb3_hrl2e.zoo.video import record_episode, torso_position
 
     env = make_evaluation_env("AntMaze", "hiro", max_episode_steps=20, render_mode="rgb_array")
     viewer, render, seen = env.unwrapped.mujoco_renderer._get_viewer("rgb_array"), env.render, []
@@ -139,7 +139,7 @@ def _record_watched(model, camera, out):
 
 
 def test_the_follow_camera_tracks_the_torso_close_up_and_top_shows_the_maze(saved_model, tmp_path, needs_gl):
-    from sb3_hrl2e.video import FOLLOW_DISTANCE
+    from sb3_hrl2e.zoo.video import FOLLOW_DISTANCE
 
     _, model = load_model(saved_model, "hrl2e")
     lookats, distances, torsos, follow = _record_watched(model, "follow", tmp_path / "follow.gif")

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 import yaml
 
-from sb3_hrl2e.cli import main as cli_main
-from sb3_hrl2e.compare import compare, output_paths
+from sb3_hrl2e.zoo.cli import main as cli_main
+from sb3_hrl2e.zoo.compare import compare, output_paths
 
 ENV = "hrl2e-AntMazeHRL2E-v0"
 

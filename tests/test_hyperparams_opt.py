@@ -7,8 +7,8 @@ import optuna
 import pytest
 from rl_zoo3 import hyperparams_opt as zoo_opt
 
-from sb3_hrl2e import train, zoo
-from sb3_hrl2e.hyperparams_opt import SAMPLERS
+from sb3_hrl2e.zoo import register, train
+from sb3_hrl2e.zoo.hyperparams_opt import SAMPLERS
 
 # names each algorithm's search must include (the list)
 SEARCHED = {
@@ -18,24 +18,24 @@ SEARCHED = {
 }
 
 
-@pytest.mark.parametrize("algo", sorted(zoo.ALGORITHMS))
+@pytest.mark.parametrize("algo", sorted(register.ALGORITHMS))
 def test_samplers_are_registered_and_suggest_constructor_arguments(algo):
-    zoo.register_algorithms()
+    register.register_algorithms()
     assert zoo_opt.HYPERPARAMS_SAMPLER[algo] is SAMPLERS[algo]
     trial = optuna.create_study(sampler=optuna.samplers.RandomSampler(seed=0)).ask()
     sampled = zoo_opt.HYPERPARAMS_SAMPLER[algo](trial, 2, 1, {})
-    zoo.check_hyperparams(algo, sampled)
+    register.check_hyperparams(algo, sampled)
     assert SEARCHED["hiro"] | SEARCHED.get(algo, set()) <= set(sampled)
     # --trial-id: a trial's parameters convert to the same hyperparameters
     assert zoo_opt.HYPERPARAMS_CONVERTER[algo](trial.params) == sampled
-    zoo.build_model(algo, "PointMaze_UMaze-v3", zoo.entry_for(zoo.load_config(zoo.config_path(algo)), "PointMaze_UMaze-v3"),
+    register.build_model(algo, "PointMaze_UMaze-v3", register.entry_for(register.load_config(register.config_path(algo)), "PointMaze_UMaze-v3"),
                     policy_kwargs="dict(net_arch=[8])", buffer_size=100, **sampled)
 
 
 TINY = ["learning_starts:100", "batch_size:16", "buffer_size:1000", "policy_kwargs:dict(net_arch=[16])"]
 
 
-@pytest.mark.parametrize("algo", sorted(zoo.ALGORITHMS))
+@pytest.mark.parametrize("algo", sorted(register.ALGORITHMS))
 def test_optimize_runs_two_trials_and_reports_the_best(algo, tmp_path, capsys):
     train.main([
         "--algo", algo, "--env", "PointMaze_UMaze-v3", "-optimize", "--n-trials", "2", "-n", "300",

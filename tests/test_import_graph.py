@@ -1,13 +1,18 @@
 """No import circles: no module of ``sb3_hrl2e/`` or ``envs/`` imports, directly or through others, a
-module that imports it back. The graph is read from the source (``ast``), so an import inside a
-function counts as much as one at the top of a file: it runs too, only later."""
+module that imports it back. And two layers: the algorithms (``hrl2e/``, ``hiro/``, ``hac/``,
+``common/`` and the package's ``__init__``) never import the experiment layer ``zoo/``, directly or
+through others. The graph is read from the source (``ast``), so an import inside a function counts
+as much as one at the top of a file: it runs too, only later."""
 
 import ast
+from collections import deque
 from pathlib import Path
 
 from tests.processes import ROOT
 
 PACKAGES = ("sb3_hrl2e", "envs")
+ALGORITHM_LAYER = ("sb3_hrl2e.hrl2e", "sb3_hrl2e.hiro", "sb3_hrl2e.hac", "sb3_hrl2e.common")
+ZOO_LAYER = "sb3_hrl2e.zoo"
 
 
 def module_name(path: Path) -> str:
@@ -71,6 +76,29 @@ def find_cycle(graph: dict[str, set[str]]) -> list[str]:
     return []
 
 
+def in_layer(name: str, layer: str) -> bool:
+    """Whether module ``name`` is ``layer`` or inside it."""
+    return name == layer or name.startswith(layer + ".")
+
+
+def path_into(graph: dict[str, set[str]], start: str, layer: str) -> list[str]:
+    """The shortest import chain ``[start, ..., m]`` of ``graph`` from ``start`` to a module ``m``
+    of ``layer``, or ``[]`` when ``start`` reaches none (breadth-first search)."""
+    came_from, queue = {start: None}, deque([start])
+    while queue:
+        node = queue.popleft()
+        if node != start and in_layer(node, layer):
+            chain = [node]
+            while came_from[chain[-1]] is not None:
+                chain.append(came_from[chain[-1]])
+            return chain[::-1]
+        for target in sorted(graph.get(node, ())):
+            if target not in came_from:
+                came_from[target] = node
+                queue.append(target)
+    return []
+
+
 def test_the_graph_reads_top_level_function_level_and_relative_imports(tmp_path):
     source = tmp_path / "pkg"
     source.mkdir()
@@ -87,7 +115,7 @@ def test_the_graph_reads_top_level_function_level_and_relative_imports(tmp_path)
 
 def test_the_graph_covers_the_package_and_the_tasks():
     graph = import_graph()
-    assert {"sb3_hrl2e.common.base", "sb3_hrl2e.common.io", "sb3_hrl2e.cli", "envs", "envs.ant_maze"} <= set(graph)
+    assert {"sb3_hrl2e.common.base", "sb3_hrl2e.common.io", "sb3_hrl2e.zoo.cli", "envs", "envs.ant_maze"} <= set(graph)
     assert "sb3_hrl2e.common.io" in graph["sb3_hrl2e.common.base"]
     assert "sb3_hrl2e.common.wrappers" in graph["sb3_hrl2e.common.safe_load"]
 
@@ -95,3 +123,27 @@ def test_the_graph_covers_the_package_and_the_tasks():
 def test_no_module_imports_itself_through_others():
     cycle = find_cycle(import_graph())
     assert not cycle, "import circle: " + " -> ".join(cycle)
+
+
+def test_the_layer_check_finds_an_import_through_others():
+    graph = {"pkg.algo": {"pkg.algo.util"}, "pkg.algo.util": {"pkg.zoo.cli"}, "pkg.zoo.cli": {"pkg.algo"},
+             "pkg.other": {"pkg.algo"}, "pkg.zoo": set()}
+    assert path_into(graph, "pkg.algo", "pkg.zoo") == ["pkg.algo", "pkg.algo.util", "pkg.zoo.cli"]
+    assert path_into(graph, "pkg.other", "pkg.zoo") == ["pkg.other", "pkg.algo", "pkg.algo.util", "pkg.zoo.cli"]
+    assert path_into({**graph, "pkg.algo.util": set()}, "pkg.algo", "pkg.zoo") == []
+    assert not in_layer("pkg.zoology", "pkg.zoo") and in_layer("pkg.zoo", "pkg.zoo")
+
+
+def test_no_algorithm_module_imports_the_zoo_layer():
+    graph = import_graph()
+    algorithms = [name for name in graph if name == "sb3_hrl2e" or any(in_layer(name, layer) for layer in ALGORITHM_LAYER)]
+    assert {"sb3_hrl2e", "sb3_hrl2e.hrl2e.hrl2e", "sb3_hrl2e.hac.hac", "sb3_hrl2e.common.safe_load"} <= set(algorithms)
+    assert any(in_layer(name, ZOO_LAYER) for name in graph)
+    found = [" -> ".join(chain) for name in sorted(algorithms) if (chain := path_into(graph, name, ZOO_LAYER))]
+    assert not found, "the algorithms import the zoo layer:\n" + "\n".join(found)
+
+
+def test_the_package_holds_only_the_two_layers():
+    package = ROOT / "sb3_hrl2e"
+    entries = {path.name for path in package.iterdir() if path.name != "__pycache__"}
+    assert entries == {"__init__.py", "hrl2e", "hiro", "hac", "common", "zoo"}

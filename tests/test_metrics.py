@@ -1,10 +1,10 @@
-"""sb3_hrl2e.metrics: Agarwal et al. (NeurIPS 2021) metrics against hand-computed values."""
+"""sb3_hrl2e.zoo.metrics: Agarwal et al. (NeurIPS 2021) metrics against hand-computed values."""
 
 import numpy as np
 import pytest
 import scipy.stats
 
-from sb3_hrl2e.metrics import (
+from sb3_hrl2e.zoo.metrics import (
     first_success,
     improvement_estimate,
     iqm,

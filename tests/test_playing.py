@@ -10,7 +10,7 @@ import pytest
 import torch as th
 
 from sb3_hrl2e import HAC, HIRO, HRL2E
-from sb3_hrl2e.cli import main as cli_main
+from sb3_hrl2e.zoo.cli import main as cli_main
 from sb3_hrl2e.common.evaluation import replan_predict
 from sb3_hrl2e.common.playing import PlayingAgentError
 from tests.toy_env import PointEnv, deterministic_actions

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 import yaml
 
-from sb3_hrl2e.plots import plot_success
-from sb3_hrl2e.runs import learning_starts_of, load_success_curves
+from sb3_hrl2e.zoo.plots import plot_success
+from sb3_hrl2e.zoo.runs import learning_starts_of, load_success_curves
 
 
 def _zoo_run(folder, algo, run_id, learning_starts, rates):

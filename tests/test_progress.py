@@ -67,7 +67,7 @@ def test_steps_done_before_skip_the_milestones_they_passed():
 
 def test_the_sweep_counts_trials_by_their_steps_and_writes_a_few_lines(capsys):
     pytest.importorskip("ray")
-    from sb3_hrl2e.sweep.progress import SweepProgress, trials_done
+    from sb3_hrl2e.zoo.sweep.progress import SweepProgress, trials_done
 
     trials = [SimpleNamespace(status="PENDING", last_result={}) for _ in range(30)]
     callback = SweepProgress()

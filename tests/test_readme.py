@@ -11,11 +11,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sb3_hrl2e import enjoy, train
-from sb3_hrl2e.cli import build_parser
-from sb3_hrl2e.cli import main as cli_main
-from sb3_hrl2e.sweep import build_parser as sweep_parser
-from sb3_hrl2e.sweep.grid import make_config
+from sb3_hrl2e.zoo import enjoy, train
+from sb3_hrl2e.zoo.cli import build_parser
+from sb3_hrl2e.zoo.cli import main as cli_main
+from sb3_hrl2e.zoo.sweep import build_parser as sweep_parser
+from sb3_hrl2e.zoo.sweep.grid import make_config
 from tests.conftest import gl_available
 from tests.processes import ROOT
 from tests.test_zoo import GATE_PARAMS, TINY_PARAMS
@@ -99,7 +99,7 @@ def test_the_readme_walk_runs_in_order(tmp_path, monkeypatch, capsys):
 @pytest.mark.parametrize("command", [c for page in COMMAND_PAGES for block in bash_blocks(page) for c in block if "sb3" in c])
 def test_every_readme_command_parses(command):
     _, argv = split_command(command.replace("$algo", "hiro").replace("$seed", "0"))
-    if argv[:3] == ["python", "-m", "sb3_hrl2e.enjoy"]:
+    if argv[:3] == ["python", "-m", "sb3_hrl2e.zoo.enjoy"]:
         enjoy.zoo_argv(argv[3:])
     elif argv[1] == "train":
         train.zoo_argv(argv[2:])
@@ -165,12 +165,12 @@ def test_the_readme_is_a_front_page_of_at_most_150_lines():
 
 def test_every_task_of_the_readme_table_has_its_own_entry_in_every_zoo_config():
     import envs
-    from sb3_hrl2e import zoo
+    from sb3_hrl2e.zoo import register
 
     table = README.split("## Tasks", 1)[1].split("\n## ", 1)[0]
     tasks = re.findall(r"^\|[^|]*\| `(hrl2e/\w+-v\d+)` \|", table, flags=re.M)
     assert sorted(tasks) == sorted(envs.ENV_IDS.values())  # the table lists every registered task
-    for algo in zoo.ALGORITHMS:
-        entries = zoo.load_config(zoo.config_path(algo))
+    for algo in register.ALGORITHMS:
+        entries = register.load_config(register.config_path(algo))
         missing = [task for task in tasks if task not in entries]
         assert not missing, f"zoo_configs/{algo}.yml falls to 'default' for {missing}"

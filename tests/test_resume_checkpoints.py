@@ -1,6 +1,7 @@
 """A run continued with ``-i`` saves checkpoints while it trains (``--save-freq``) and keeps counting steps."""
 
-from sb3_hrl2e import HIRO, train
+from sb3_hrl2e import HIRO
+from sb3_hrl2e.zoo import train
 
 TINY = ["learning_starts:50", "batch_size:16", "buffer_size:1000", "policy_kwargs:dict(net_arch=[16])"]
 

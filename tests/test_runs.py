@@ -1,4 +1,4 @@
-"""sb3_hrl2e.runs: training episodes from the zoo's Monitor files, joined across -i continuations."""
+"""sb3_hrl2e.zoo.runs: training episodes from the zoo's Monitor files, joined across -i continuations."""
 
 from collections import OrderedDict
 
@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import yaml
 
-from sb3_hrl2e.runs import describe_steps, training_episodes
+from sb3_hrl2e.zoo.runs import describe_steps, training_episodes
 
 ENV = "hrl2e-AntMazeHRL2E-v0"
 HEADER = '#{"t_start": 1797594060.0, "env_id": "hrl2e/AntMazeHRL2E-v0"}\nr,l,t,is_success\n'

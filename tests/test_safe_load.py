@@ -180,7 +180,7 @@ def test_npz_buffer_file_with_a_pickled_array_is_refused_unread(tmp_path):
 
 
 def test_commands_load_safely_by_default(saved, tmp_path):
-    from sb3_hrl2e import cli, enjoy
+    from sb3_hrl2e.zoo import cli, enjoy
 
     _, path = saved[HRL2E]
     marker = tmp_path / "marker"
@@ -199,24 +199,24 @@ def test_commands_load_safely_by_default(saved, tmp_path):
 def test_enjoy_loads_through_safe_loading(saved, tmp_path):
     import rl_zoo3.enjoy
 
-    from sb3_hrl2e import zoo
+    from sb3_hrl2e.zoo import register
 
     _, path = saved[HRL2E]
     marker = tmp_path / "marker"
     crafted = craft(path, tmp_path / "crafted.zip", {"_last_obs": pickled(CreatesMarker(marker))})
     try:
-        zoo.register_algorithms(safe=True)
+        register.register_algorithms(safe=True)
         assert isinstance(rl_zoo3.enjoy.ALGOS["hrl2e"].load(crafted, custom_objects={}, device="cpu"), HRL2E)
         assert not marker.exists()
     finally:
-        zoo.register_algorithms()
+        register.register_algorithms()
     assert rl_zoo3.enjoy.ALGOS["hrl2e"] is HRL2E
 
 
 def test_run_files_are_read_without_python_objects(tmp_path):
     import yaml
 
-    from sb3_hrl2e.zoo import read_run_file
+    from sb3_hrl2e.zoo.register import read_run_file
 
     zoo_written = tmp_path / "args.yml"
     zoo_written.write_text("!!python/object/apply:collections.OrderedDict\n- - - algo\n    - hrl2e\n  - - env\n    - hrl2e/AntMaze-v0\n")

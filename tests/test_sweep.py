@@ -18,10 +18,10 @@ import yaml
 ray = pytest.importorskip("ray")
 from ray import tune  # noqa: E402
 
-from sb3_hrl2e import zoo  # noqa: E402
-from sb3_hrl2e.cli import main as cli_main  # noqa: E402
-from sb3_hrl2e.plots import plot_success  # noqa: E402
-from sb3_hrl2e.sweep import sweep  # noqa: E402
+from sb3_hrl2e.zoo import register  # noqa: E402
+from sb3_hrl2e.zoo.cli import main as cli_main  # noqa: E402
+from sb3_hrl2e.zoo.plots import plot_success  # noqa: E402
+from sb3_hrl2e.zoo.sweep import sweep  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 ENV = "PointMaze_UMaze-v3"
@@ -50,7 +50,7 @@ def _run_dir(folder, algo, seed):
 
 def _final_model(run):
     algo = run.parent.name
-    model = zoo.ALGORITHMS[algo].load(run / f"{ENV}.zip")
+    model = register.ALGORITHMS[algo].load(run / f"{ENV}.zip")
     model.load_replay_buffer(run / "replay_buffer.npz")
     return model
 
@@ -96,7 +96,7 @@ def test_without_ray_the_sweep_says_how_to_install_it(monkeypatch, tmp_path):
 
 
 def test_the_command_prints_only_the_error_line(tmp_path):
-    done = subprocess.run([sys.executable, "-m", "sb3_hrl2e.sweep", "--seeds", "-f", str(tmp_path)],
+    done = subprocess.run([sys.executable, "-m", "sb3_hrl2e.zoo.sweep", "--seeds", "-f", str(tmp_path)],
                           capture_output=True, text=True, timeout=120)
     assert done.returncode == 1 and done.stderr.strip().splitlines()[-1] == "error: --seeds: give at least one value"
 

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from sb3_hrl2e.sweep.summary import COLUMNS, format_table, summarize, write_csv
+from sb3_hrl2e.zoo.sweep.summary import COLUMNS, format_table, summarize, write_csv
 
 STEPS = [100, 200, 300, 400]
 

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from sb3_hrl2e import cli, train
+from sb3_hrl2e.zoo import cli, train
 from sb3_hrl2e.common.evaluation import make_evaluation_env
-from sb3_hrl2e.trajectories import play, plot_trajectories
+from sb3_hrl2e.zoo.trajectories import play, plot_trajectories
 
 TINY = ["learning_starts:50", "batch_size:16", "buffer_size:2000", "policy_kwargs:dict(net_arch=[16])"]
 

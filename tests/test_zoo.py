@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 import yaml
 
-from sb3_hrl2e import train, zoo
-from sb3_hrl2e.cli import main as cli_main
+from sb3_hrl2e.zoo import register, train
+from sb3_hrl2e.zoo.cli import main as cli_main
 from tests.processes import run_python
 
 # tiny overrides so a build is fast; the YAML keys themselves are still checked
@@ -20,23 +20,23 @@ DEFAULT_ENV = "hrl2e/AntMaze-v0"
 
 
 def _entries():
-    for path in zoo.config_files():
-        for env_id in zoo.load_config(path):
+    for path in register.config_files():
+        for env_id in register.load_config(path):
             yield pytest.param(path.stem, env_id, id=f"{path.stem}-{env_id}")
 
 
 def test_every_config_file_has_a_registered_algorithm():
-    stems = [p.stem for p in zoo.config_files()]
+    stems = [p.stem for p in register.config_files()]
     assert set(stems) >= {"hrl2e", "hiro"}
-    assert set(stems) <= set(zoo.ALGORITHMS), f"YAML files without an algorithm: {set(stems) - set(zoo.ALGORITHMS)}"
+    assert set(stems) <= set(register.ALGORITHMS), f"YAML files without an algorithm: {set(stems) - set(register.ALGORITHMS)}"
 
 
 @pytest.mark.parametrize("algo, env_id", list(_entries()))
 def test_every_yaml_entry_builds_a_model(algo, env_id):
-    entry = zoo.load_config(zoo.config_path(algo))[env_id]
-    zoo.check_hyperparams(algo, entry, where=env_id)
-    model = zoo.build_model(algo, DEFAULT_ENV if env_id == "default" else env_id, entry, **TINY)
-    assert isinstance(model, zoo.ALGORITHMS[algo])
+    entry = register.load_config(register.config_path(algo))[env_id]
+    register.check_hyperparams(algo, entry, where=env_id)
+    model = register.build_model(algo, DEFAULT_ENV if env_id == "default" else env_id, entry, **TINY)
+    assert isinstance(model, register.ALGORITHMS[algo])
     assert {"n_timesteps", "policy"} <= set(entry) or env_id == "default"
 
 
@@ -77,7 +77,7 @@ HAC_WALKS = {
 
 @pytest.mark.parametrize("env_id", ["hrl2e/AntMazeHRL2E-v0", "hrl2e/AntPush-v0", "hrl2e/AntFall-v0", "hrl2e/AntCorridor-v0"])
 def test_paper_tasks_use_the_authors_protocol_with_shared_settings(env_id):
-    entries = {algo: zoo.load_config(zoo.config_path(algo))[env_id] for algo in zoo.ALGORITHMS}
+    entries = {algo: register.load_config(register.config_path(algo))[env_id] for algo in register.ALGORITHMS}
     shared = {**AUTHORS_SHARED, "n_timesteps": AUTHORS_BUDGET.get(env_id, AUTHORS_SHARED["n_timesteps"])}
     for algo, entry in entries.items():
         expected = {**shared, **HAC_WALKS} if algo == "hac" else shared
@@ -95,13 +95,13 @@ def test_paper_tasks_use_the_authors_protocol_with_shared_settings(env_id):
     assert hrl2e["gate_learning_rate"] == pytest.approx(1e-4) and hrl2e["gate_input"] == "position"
 
 
-@pytest.mark.parametrize("algo", sorted(zoo.ALGORITHMS))
+@pytest.mark.parametrize("algo", sorted(register.ALGORITHMS))
 def test_antfall_entries_train_200_steps_with_three_dimensional_goals(algo):
     """Each algorithm's hrl2e/AntFall-v0 entry (tiny nets, learning from step 100) trains 200 steps on
     the (x, y, z) goal space with AntFall's per-dimension bound (10, 10, 0.5)."""
-    entry = zoo.load_config(zoo.config_path(algo))["hrl2e/AntFall-v0"]
+    entry = register.load_config(register.config_path(algo))["hrl2e/AntFall-v0"]
     gates = {"gate_learning_starts": 150, "gate_batch_size": 16} if algo in ("hrl2e", "hiro") else {}
-    model = zoo.build_model(algo, "hrl2e/AntFall-v0", entry, **TINY, learning_starts=100, batch_size=16, **gates)
+    model = register.build_model(algo, "hrl2e/AntFall-v0", entry, **TINY, learning_starts=100, batch_size=16, **gates)
     assert model.goal_indices == [0, 1, 2] and model.goal_bound == [10.0, 10.0, 0.5]
     model.learn(200)
     assert model.num_timesteps == 200 and model._n_updates == 100
@@ -121,7 +121,7 @@ def test_antfall_entries_train_200_steps_with_three_dimensional_goals(algo):
 
 def test_hiro_maze_entries_keep_the_paper_budget():
     for algo in ("hrl2e", "hiro"):
-        entry = zoo.load_config(zoo.config_path(algo))["hrl2e/AntMaze-v0"]
+        entry = register.load_config(register.config_path(algo))["hrl2e/AntMaze-v0"]
         assert entry["n_timesteps"] == 1e6 and "is_success" in entry["monitor_kwargs"]
 
 
@@ -129,7 +129,7 @@ def test_yaml_key_typo_names_the_key_and_the_accepted_ones(tmp_path):
     conf = tmp_path / "bad.yml"
     conf.write_text(yaml.safe_dump({DEFAULT_ENV: {"n_timesteps": 100, "lerning_rate": 1e-3}}))
     with pytest.raises(ValueError, match=r"'lerning_rate'.*did you mean 'learning_rate'.*accepted keys"):
-        zoo.check_config_file("hrl2e", conf)
+        register.check_config_file("hrl2e", conf)
     with pytest.raises(SystemExit, match="lerning_rate"):
         train.main(["--algo", "hrl2e", "--env", DEFAULT_ENV, "--conf-file", str(conf)])
     with pytest.raises(SystemExit, match=r"'bach_size'.*batch_size"):
@@ -138,9 +138,9 @@ def test_yaml_key_typo_names_the_key_and_the_accepted_ones(tmp_path):
 
 @pytest.mark.parametrize("where", ["yaml", "params"])
 def test_bad_value_stops_with_one_error_line_before_any_run_folder(where, tmp_path):
-    args = ["-m", "sb3_hrl2e.cli", "train", "--algo", "hrl2e", "--env", "AntMaze", "-f", "logs"]
+    args = ["-m", "sb3_hrl2e.zoo.cli", "train", "--algo", "hrl2e", "--env", "AntMaze", "-f", "logs"]
     if where == "yaml":
-        entry = {**zoo.load_config(zoo.config_path("hrl2e"))[DEFAULT_ENV], "n_low_level_policies": 0}
+        entry = {**register.load_config(register.config_path("hrl2e"))[DEFAULT_ENV], "n_low_level_policies": 0}
         (tmp_path / "bad.yml").write_text(yaml.safe_dump({DEFAULT_ENV: entry}))
         args += ["--conf-file", "bad.yml"]
     else:
@@ -169,7 +169,7 @@ def test_bad_params_values_name_the_key_and_value(item, message, tmp_path):
 
 
 def test_unknown_env_error_is_the_only_output(tmp_path):
-    result = run_python(["-m", "sb3_hrl2e.cli", "train", "--env", "AntMase"], tmp_path)
+    result = run_python(["-m", "sb3_hrl2e.zoo.cli", "train", "--env", "AntMase"], tmp_path)
     assert result.returncode != 0 and result.stdout == ""
     (line,) = result.stderr.splitlines()  # no gymnasium-robotics notice before it
     assert line.startswith("error: Unknown environment 'AntMase'")
@@ -193,7 +193,7 @@ def test_unknown_algo_and_env_name_the_accepted_ones():
 
 def test_falling_to_default_is_said_in_one_line_naming_the_file_and_the_entry(tmp_path, capsys):
     conf = tmp_path / "only_default.yml"
-    conf.write_text(yaml.safe_dump({"default": zoo.load_config(zoo.config_path("hrl2e"))["default"]}))
+    conf.write_text(yaml.safe_dump({"default": register.load_config(register.config_path("hrl2e"))["default"]}))
     train.zoo_argv(["--algo", "hrl2e", "--env", "AntMaze", "--conf-file", str(conf)])
     (line,) = capsys.readouterr().err.splitlines()
     assert line == f"note: {conf} has no entry for hrl2e/AntMaze-v0: using its 'default' entry"
@@ -208,7 +208,7 @@ def test_launcher_rewrites_arguments_for_the_zoo():
     assert "envs" in argv[argv.index("--gym-packages") + 1:]
 
 
-@pytest.mark.parametrize("algo", sorted(zoo.ALGORITHMS))
+@pytest.mark.parametrize("algo", sorted(register.ALGORITHMS))
 def test_launcher_trains_in_zoo_layout_and_evaluate_prints_success(algo, tmp_path, capsys):
     logs = tmp_path / "logs"
     train.main([
@@ -221,7 +221,7 @@ def test_launcher_trains_in_zoo_layout_and_evaluate_prints_success(algo, tmp_pat
     model_path = run / "hrl2e-AntMaze-v0.zip"
     assert model_path.is_file() and (run / "evaluations.npz").is_file()
     assert (run / "hrl2e-AntMaze-v0" / "config.yml").is_file()
-    model = zoo.ALGORITHMS[algo].load(model_path)
+    model = register.ALGORITHMS[algo].load(model_path)
     assert model.num_timesteps == 300
     capsys.readouterr()
     cli_main(["evaluate", str(model_path), "-n", "1", "--max-episode-steps", "20", "--json", str(tmp_path / "e.json")])

@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from sb3_hrl2e import HRL2E, train, zoo
+from sb3_hrl2e import HRL2E
+from sb3_hrl2e.zoo import register, train
 
 
 def _option(argv, flag):
@@ -61,8 +62,8 @@ def test_checkpoints_keep_the_buffers_and_i_continues_the_step_count(tmp_path):
     callback_run = tmp_path / "callback"
     from sb3_hrl2e.common.resume import ResumableCheckpointCallback
 
-    entry = zoo.entry_for(zoo.load_config(zoo.config_path("hrl2e")), "hrl2e/AntMazeHRL2E-v0")
-    model = zoo.build_model("hrl2e", "hrl2e/AntMazeHRL2E-v0", entry, learning_starts=50, batch_size=16, buffer_size=2000,
+    entry = register.entry_for(register.load_config(register.config_path("hrl2e")), "hrl2e/AntMazeHRL2E-v0")
+    model = register.build_model("hrl2e", "hrl2e/AntMazeHRL2E-v0", entry, learning_starts=50, batch_size=16, buffer_size=2000,
                             gate_learning_starts=20, policy_kwargs=dict(net_arch=[16]))
     model.learn(150, callback=ResumableCheckpointCallback(100, str(callback_run)))
     saved = HRL2E.load(callback_run / "rl_model_100_steps.zip")

@@ -30,7 +30,7 @@ hrl2e/AntMaze-v0: &hiro_ant
 
 # The HRL2E paper's experiment (Fig. 3) with the authors' protocol: their AntMaze, train_param_hiro.csv
 # row 3 and hiro.py/ensemble.py at 8bc8424 ("gate0.5", the last commit with K = 3 and gates).
-# Evaluation: 20 episodes every 1e4 steps with the "hrl2e" protocol (sb3_hrl2e.train's default here).
+# Evaluation: 20 episodes every 1e4 steps with the "hrl2e" protocol (sb3_hrl2e.zoo.train's default here).
 hrl2e/AntMazeHRL2E-v0: &authors
   <<: *hiro_ant
   n_timesteps: !!float 1.1e6          # 1e5 random steps + the paper's 1e6

@@ -1,6 +1,6 @@
 """Optuna samplers for rl-baselines3-zoo's ``-optimize`` with HRL2E, HIRO and HAC.
 
-``sb3_hrl2e.zoo.register_algorithms`` adds them to ``rl_zoo3.hyperparams_opt.HYPERPARAMS_SAMPLER``
+``sb3_hrl2e.zoo.register.register_algorithms`` adds them to ``rl_zoo3.hyperparams_opt.HYPERPARAMS_SAMPLER``
 (with :func:`convert_params` in ``HYPERPARAMS_CONVERTER``), so
 
     sb3-hrl2e train --algo hrl2e --env PointMaze_UMaze-v3 -optimize --n-trials 20 -n 100000

@@ -45,11 +45,11 @@ def make_config(algos: Sequence[str], envs: Sequence[str], seeds: Sequence[int],
     ``-params`` key an algorithm does not take.
     """
     import envs as our_envs
-    from sb3_hrl2e import train, zoo
+    from sb3_hrl2e.zoo import register, train
 
     _check_list("--algos", algos)
     for algo in algos:
-        zoo.check_algo(algo)
+        register.check_algo(algo)
     env_ids = [our_envs.resolve_env_id(env) for env in envs]
     _check_list("--envs", env_ids)
     _check_list("--seeds", seeds)
@@ -90,7 +90,7 @@ def run_dir(config: dict[str, Any]) -> Path:
 
 
 def trial_argv(config: dict[str, Any]) -> list[str]:
-    """``sb3_hrl2e.train`` arguments of the cell in ``config`` (the zoo options given to the sweep last)."""
+    """``sb3_hrl2e.zoo.train`` arguments of the cell in ``config`` (the zoo options given to the sweep last)."""
     return ["--algo", config["algo"], "--env", config["env"], "--seed", str(config["seed"]), "-f", config["folder"],
             *config["zoo_args"]]
 

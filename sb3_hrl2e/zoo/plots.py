@@ -1,10 +1,10 @@
 """The HRL2E paper's Fig. 3 from rl-zoo logs: success rate vs environment steps, one line per algorithm.
 
-Each run (one seed) of :func:`sb3_hrl2e.runs.success_curves` becomes a curve of the per-evaluation
+Each run (one seed) of :func:`sb3_hrl2e.zoo.runs.success_curves` becomes a curve of the per-evaluation
 success rate; runs are cut to the shortest one and drawn as their mean with a band: +-1 std, or
 with ``ci`` the 95 % bootstrap confidence interval of the mean at each evaluation
-(:func:`sb3_hrl2e.metrics.mean_band`). ``protocol`` picks which evaluations are drawn and
-``after_warmup`` the x-axis, as :mod:`sb3_hrl2e.runs` reads them.
+(:func:`sb3_hrl2e.zoo.metrics.mean_band`). ``protocol`` picks which evaluations are drawn and
+``after_warmup`` the x-axis, as :mod:`sb3_hrl2e.zoo.runs` reads them.
 """
 
 from __future__ import annotations
@@ -15,8 +15,8 @@ from typing import Any, Optional, Sequence
 
 import numpy as np
 
-from sb3_hrl2e.runs import X_AXIS, load_success_curves
-from sb3_hrl2e.metrics import mean_band
+from sb3_hrl2e.zoo.runs import X_AXIS, load_success_curves
+from sb3_hrl2e.zoo.metrics import mean_band
 
 #: what the band around a mean shows, by ``ci``
 BAND = {False: "mean +- 1 std", True: "mean, 95% bootstrap CI"}
@@ -25,7 +25,7 @@ BAND = {False: "mean +- 1 std", True: "mean, 95% bootstrap CI"}
 def draw_mean(ax: Any, x: np.ndarray, curves: np.ndarray, label: str, ci: bool = False,
               limits: Optional[tuple[float, float]] = None, **line: Any) -> Any:
     """Draw the mean of ``curves`` (n_runs, E) against ``x`` (E,) on ``ax`` with a band: +-1 std,
-    or with ``ci`` the 95 % bootstrap interval of the mean (:func:`~sb3_hrl2e.metrics.mean_band`),
+    or with ``ci`` the 95 % bootstrap interval of the mean (:func:`~sb3_hrl2e.zoo.metrics.mean_band`),
     clipped to ``limits``; ``line``: matplotlib arguments of the mean's line. Returns the line."""
     if ci:
         mean, low, high = mean_band(curves)

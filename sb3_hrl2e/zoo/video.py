@@ -92,7 +92,7 @@ def record_episode(model: Any, env: Any, out: str | os.PathLike, n_steps: int = 
     import mujoco
 
     from sb3_hrl2e.common.progress import progress
-    from sb3_hrl2e.trajectories import absolute_subgoal
+    from sb3_hrl2e.zoo.trajectories import absolute_subgoal
 
     if camera not in CAMERAS:
         raise ValueError(f"camera {camera!r}: expected one of {CAMERAS}")

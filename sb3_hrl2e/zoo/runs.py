@@ -46,7 +46,7 @@ def _zoo_yaml(run: str | os.PathLike, name: str) -> dict[str, Any]:
 
     :raises FileNotFoundError: when the run has no such file
     """
-    from sb3_hrl2e.zoo import read_run_file
+    from sb3_hrl2e.zoo.register import read_run_file
 
     paths = sorted(Path(run).glob(f"*/{name}"))
     if not paths:

@@ -1,7 +1,7 @@
 """sb3-hrl2e train: rl-baselines3-zoo's train with our algorithms (HRL2E, HIRO, HAC) and configs.
 
     sb3-hrl2e train --algo hrl2e --env hrl2e/AntMaze-v0 -n 10000 --eval-freq 5000 --eval-episodes 2 --progress
-    python -m sb3_hrl2e.train --algo hiro --env AntPush --seed 0 --eval-freq 10000 --eval-episodes 20
+    python -m sb3_hrl2e.zoo.train --algo hiro --env AntPush --seed 0 --eval-freq 10000 --eval-episodes 20
 
 Every option of the zoo's train works (listed below: -i to continue a run, -params key:value
 overrides, --tensorboard-log, --save-freq, -optimize, ...). What this launcher adds:
@@ -101,15 +101,15 @@ def zoo_argv(argv: Sequence[str]) -> list[str]:
     were overwritten by a later checkpoint, before the zoo creates a run folder
     (``FileNotFoundError`` for a ``-i`` file that does not exist)."""
     import envs
-    from sb3_hrl2e import zoo
+    from sb3_hrl2e.zoo import register
     from sb3_hrl2e.common.resume import check_trained_agent
 
     known, rest = _pre_parser().parse_known_args(list(argv))
-    zoo.check_algo(known.algo)
+    register.check_algo(known.algo)
     env_id = envs.resolve_env_id(known.env)
-    conf = known.conf_file or str(zoo.config_path(known.algo))
-    params = zoo.parse_params(known.hyperparams or [])
-    zoo.check_hyperparams(known.algo, params, where="-params")
+    conf = known.conf_file or str(register.config_path(known.algo))
+    params = register.parse_params(known.hyperparams or [])
+    register.check_hyperparams(known.algo, params, where="-params")
     if conf.endswith((".yml", ".yaml")):
         _check_entry(known.algo, env_id, conf, params, known.hyperparams)
     if known.trained_agent:
@@ -128,16 +128,16 @@ def _check_entry(algo: str, env_id: str, conf: str, params: dict, params_text: O
     will use for ``env_id`` (its own or ``default``) with ``-params`` on top. Falling to ``default``
     is said in one line on stderr, naming the file and the entry: its settings were not chosen for
     the task (``default`` is gymnasium-robotics' mazes')."""
-    from sb3_hrl2e import zoo
+    from sb3_hrl2e.zoo import register
 
-    config = zoo.check_config_file(algo, conf)
-    entry = zoo.entry_for(config, env_id)
+    config = register.check_config_file(algo, conf)
+    entry = register.entry_for(config, env_id)
     if env_id not in config:
         print(f"note: {conf} has no entry for {env_id}: using its 'default' entry", file=sys.stderr)
     where = f"{conf} [{env_id if env_id in config else 'default'}]"
     if params_text:
         where += f" with -params {' '.join(params_text)}"
-    zoo.check_values(algo, {**entry, **params}, where=where)
+    register.check_values(algo, {**entry, **params}, where=where)
 
 
 def main(argv: Optional[Sequence[str]] = None, experiment_manager: Optional[Callable[..., Any]] = None) -> None:
@@ -148,7 +148,7 @@ def main(argv: Optional[Sequence[str]] = None, experiment_manager: Optional[Call
     import functools
 
     import envs
-    from sb3_hrl2e import zoo
+    from sb3_hrl2e.zoo import register
     from sb3_hrl2e.common.resume import ContinuingExperimentManager
 
     argv = list(sys.argv[1:] if argv is None else argv)
@@ -162,17 +162,17 @@ def main(argv: Optional[Sequence[str]] = None, experiment_manager: Optional[Call
             manager = functools.partial(
                 ContinuingExperimentManager,
                 eval_protocols=eval_protocols(known.algo, envs.resolve_env_id(known.env), known.eval_protocol),
-                eval_env_overrides=zoo.parse_params(known.eval_env_kwargs),
+                eval_env_overrides=register.parse_params(known.eval_env_kwargs),
             )
         except (ValueError, FileNotFoundError) as error:
             raise SystemExit(f"error: {error}") from None
-    zoo.register_algorithms()
+    register.register_algorithms()
     import rl_zoo3.train
 
     zoo_manager = rl_zoo3.train.ExperimentManager
     rl_zoo3.train.ExperimentManager = experiment_manager or manager
     try:
-        with zoo.zoo_argv("sb3-hrl2e train", new_argv):
+        with register.zoo_argv("sb3-hrl2e train", new_argv):
             rl_zoo3.train.train()
     finally:
         rl_zoo3.train.ExperimentManager = zoo_manager

@@ -72,13 +72,13 @@ def read_run_file(path: str | Path) -> dict[str, Any]:
 def config_dir() -> Path:
     """The folder of the zoo YAML files.
 
-    In order: ``$SB3_HRL2E_ZOO_CONFIGS``; ``zoo_configs/`` next to this package (a checkout or an
-    editable install); ``share/sb3-hrl2e/zoo_configs`` under the install prefixes (a regular install).
+    In order: ``$SB3_HRL2E_ZOO_CONFIGS``; ``zoo_configs/`` beside the ``sb3_hrl2e`` package (a checkout
+    or an editable install); ``share/sb3-hrl2e/zoo_configs`` under the install prefixes (a regular install).
     """
     candidates = []
     if os.environ.get(CONFIG_DIR_ENV):
         candidates.append(Path(os.environ[CONFIG_DIR_ENV]))
-    candidates.append(Path(__file__).resolve().parent.parent / "zoo_configs")
+    candidates.append(Path(__file__).resolve().parents[2] / "zoo_configs")
     for prefix in {sys.prefix, sys.base_prefix, sysconfig.get_path("data")}:
         candidates.append(Path(prefix) / "share" / "sb3-hrl2e" / "zoo_configs")
     candidates.append(Path.home() / ".local" / "share" / "sb3-hrl2e" / "zoo_configs")
@@ -221,7 +221,7 @@ def register_algorithms(safe: bool = False) -> None:
     """Add :data:`ALGORITHMS` to ``rl_zoo3.ALGOS``, and point the zoo modules our launchers run
     (``rl_zoo3.utils``, ``train``, ``exp_manager``, ``enjoy``; ``record_video`` reads
     ``rl_zoo3.utils.ALGOS``) at a dict of only ours, so their ``--algo`` choices are ours.
-    Also registers their Optuna samplers (:mod:`sb3_hrl2e.hyperparams_opt`) for the zoo's ``-optimize``.
+    Also registers their Optuna samplers (:mod:`sb3_hrl2e.zoo.hyperparams_opt`) for the zoo's ``-optimize``.
 
     :param safe: ``enjoy`` and ``record_video`` load agents with ``safe=True`` (:class:`SafeLoading`)
     """
@@ -232,7 +232,7 @@ def register_algorithms(safe: bool = False) -> None:
     import rl_zoo3.train
     import rl_zoo3.utils
 
-    from sb3_hrl2e.hyperparams_opt import SAMPLERS, convert_params
+    from sb3_hrl2e.zoo.hyperparams_opt import SAMPLERS, convert_params
 
     rl_zoo3.ALGOS.update(ALGORITHMS)
     rl_zoo3.hyperparams_opt.HYPERPARAMS_SAMPLER.update(SAMPLERS)

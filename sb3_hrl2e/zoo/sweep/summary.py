@@ -2,7 +2,7 @@
 protocol (the zoo's ``evaluations.npz`` and each ``evaluations_<protocol>.npz``, e.g. the HRL2E
 authors' ``authors-replan`` on the paper's tasks), over seeds: the final and the best success rate,
 each as its mean +- std and, as Agarwal et al. (NeurIPS 2021) recommend, its mean and IQM with 95 %
-bootstrap confidence intervals (:mod:`sb3_hrl2e.metrics`); and the first evaluation step with a
+bootstrap confidence intervals (:mod:`sb3_hrl2e.zoo.metrics`); and the first evaluation step with a
 positive success rate, mean +- std over the seeds that reached one (how many did is its own column).
 """
 
@@ -16,7 +16,7 @@ from typing import Sequence
 
 import numpy as np
 
-from sb3_hrl2e.metrics import first_success, iqm_estimate, mean_estimate
+from sb3_hrl2e.zoo.metrics import first_success, iqm_estimate, mean_estimate
 
 #: the columns of each success rate (``final_success``, ``best_success``) after its name
 RATE_COLUMNS = ("mean", "std", "mean_ci_low", "mean_ci_high", "iqm", "iqm_ci_low", "iqm_ci_high")

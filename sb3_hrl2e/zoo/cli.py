@@ -28,7 +28,7 @@ def _infer_algo(path: Path) -> str:
     elsewhere (``agents/``) the one that saved it (``algorithm_name`` in its JSON data, read
     without unpickling anything)."""
     from sb3_hrl2e.common.safe_load import read_agent_data
-    from sb3_hrl2e.zoo import ALGORITHMS
+    from sb3_hrl2e.zoo.register import ALGORITHMS
 
     for part in reversed(path.resolve().parts[:-1]):
         if part in ALGORITHMS:
@@ -45,7 +45,7 @@ def _infer_algo(path: Path) -> str:
 
 def _infer_env(path: Path) -> str:
     """The env id in the zoo's ``args.yml`` next to a model (``<run>/<env name>/args.yml``)."""
-    from sb3_hrl2e.zoo import read_run_file
+    from sb3_hrl2e.zoo.register import read_run_file
 
     for args_path in sorted(path.resolve().parent.glob("*/args.yml")):
         loaded = read_run_file(args_path)
@@ -59,9 +59,9 @@ def latest_model(folder: str, algo: str, env: str, exp_id: int = 0, best: bool =
     under ``folder``: ``<folder>/<algo>/<env name>_<id>/<env name>.zip`` (``best_model.zip`` with
     ``best``). Run folders without that file (a run stopped early) are skipped."""
     import envs
-    from sb3_hrl2e import zoo
+    from sb3_hrl2e.zoo import register
 
-    zoo.check_algo(algo)
+    register.check_algo(algo)
     name = envs.resolve_env_id(env).replace("/", "-")
     file_name = "best_model.zip" if best else f"{name}.zip"
     runs = {}
@@ -103,7 +103,7 @@ def load_model(path: str | os.PathLike, algo: Optional[str] = None, safe: bool =
         drawing an agent loses nothing by it)
     :param env: the task's env id, given to a safe load to rebuild what older files pickled
     """
-    from sb3_hrl2e import zoo
+    from sb3_hrl2e.zoo import register
     from sb3_hrl2e.common.wrappers import make_goal_conditioned_env
 
     path = Path(path)
@@ -111,7 +111,7 @@ def load_model(path: str | os.PathLike, algo: Optional[str] = None, safe: bool =
         raise ValueError(f"no model file {path}")
     algo = algo or _infer_algo(path)
     task = {"env": make_goal_conditioned_env(env)} if safe and env else {}
-    return algo, zoo.check_algo(algo).load(path, device="cpu", safe=safe, **task)
+    return algo, register.check_algo(algo).load(path, device="cpu", safe=safe, **task)
 
 
 def evaluate(path: str | os.PathLike, algo: Optional[str] = None, env: Optional[str] = None, n_episodes: int = 20,
@@ -150,9 +150,9 @@ def evaluate(path: str | os.PathLike, algo: Optional[str] = None, env: Optional[
 def video(path: str | os.PathLike, out: str, algo: Optional[str] = None, env: Optional[str] = None,
           n_steps: int = 500, seed: int = 0, fps: int = 30, safe: bool = True, camera: str = "follow") -> int:
     """Record one deterministic episode of a saved model with the target and subgoal markers from
-    ``camera`` (:data:`sb3_hrl2e.video.CAMERAS`); returns the number of frames the written file holds."""
+    ``camera`` (:data:`sb3_hrl2e.zoo.video.CAMERAS`); returns the number of frames the written file holds."""
     os.environ.setdefault("MUJOCO_GL", "egl")
-    from sb3_hrl2e.video import count_frames, record_episode
+    from sb3_hrl2e.zoo.video import count_frames, record_episode
 
     path = Path(path)
     env = env or _infer_env(path)
@@ -191,7 +191,7 @@ def trajectories(path: str | os.PathLike, out: str, algo: Optional[str] = None, 
     ``<out>.svg`` (``max_episode_steps`` overrides the protocol's horizon). Returns the number of paths drawn."""
     from sb3_hrl2e.common.evaluation import make_evaluation_env
     from sb3_hrl2e.common.progress import progress
-    from sb3_hrl2e.trajectories import play, plot_trajectories
+    from sb3_hrl2e.zoo.trajectories import play, plot_trajectories
 
     path = Path(path)
     if path.is_dir():
@@ -213,15 +213,15 @@ def trajectories(path: str | os.PathLike, out: str, algo: Optional[str] = None, 
 
 def compare(folder: str, env: str, algos: Sequence[str], steps: Sequence[int], protocols: Optional[Sequence[str]],
             after_warmup: bool, out: str) -> dict[str, list[dict]]:
-    """``sb3-hrl2e compare`` (:mod:`sb3_hrl2e.compare`): print the tables and write them as CSV;
+    """``sb3-hrl2e compare`` (:mod:`sb3_hrl2e.zoo.compare`): print the tables and write them as CSV;
     returns them."""
     import envs
-    from sb3_hrl2e import zoo
-    from sb3_hrl2e.compare import compare as compare_runs
-    from sb3_hrl2e.compare import format_tables, write_tables
+    from sb3_hrl2e.zoo import register
+    from sb3_hrl2e.zoo.compare import compare as compare_runs
+    from sb3_hrl2e.zoo.compare import format_tables, write_tables
 
     for algo in algos:
-        zoo.check_algo(algo)
+        register.check_algo(algo)
     tables = compare_runs(folder, envs.resolve_env_id(env), algos, steps, protocols or [None], after_warmup)
     print(format_tables(tables))
     print("wrote " + ", ".join(str(path) for path in write_tables(tables, out).values()))
@@ -245,8 +245,8 @@ def slim(path: str | os.PathLike, out: str | os.PathLike, algo: Optional[str] = 
 
 def build_parser() -> argparse.ArgumentParser:
     from sb3_hrl2e.common.evaluation import PROTOCOLS
-    from sb3_hrl2e.video import CAMERAS
-    from sb3_hrl2e.zoo import ALGORITHMS
+    from sb3_hrl2e.zoo.video import CAMERAS
+    from sb3_hrl2e.zoo.register import ALGORITHMS
 
     parser = argparse.ArgumentParser(prog="sb3-hrl2e", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -347,11 +347,11 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Optional[Sequence[str]] = None) -> None:
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv and argv[0] == "train":
-        from sb3_hrl2e.train import main as train_main
+        from sb3_hrl2e.zoo.train import main as train_main
 
         return train_main(argv[1:])
     if argv and argv[0] == "sweep":
-        from sb3_hrl2e.sweep import main as sweep_main
+        from sb3_hrl2e.zoo.sweep import main as sweep_main
 
         return sweep_main(argv[1:])
     args = build_parser().parse_args(argv)
@@ -361,11 +361,11 @@ def main(argv: Optional[Sequence[str]] = None) -> None:
                      args.safe)
         elif args.command == "plot":
             import envs
-            from sb3_hrl2e import zoo
-            from sb3_hrl2e.plots import plot_success
+            from sb3_hrl2e.zoo import register
+            from sb3_hrl2e.zoo.plots import plot_success
 
             for algo in args.algos:
-                zoo.check_algo(algo)
+                register.check_algo(algo)
             plot_success(args.folder, envs.resolve_env_id(args.env), args.algos, args.out, args.title, args.after_warmup,
                          args.protocol, args.ci)
         elif args.command == "compare":

@@ -1,4 +1,4 @@
-"""``sb3-hrl2e sweep`` (= ``python -m sb3_hrl2e.sweep``): a grid of zoo runs on Ray Tune, one trial
+"""``sb3-hrl2e sweep`` (= ``python -m sb3_hrl2e.zoo.sweep``): a grid of zoo runs on Ray Tune, one trial
 per algorithm, env and seed, on this machine or a Ray cluster, resumable.
 
     sb3-hrl2e sweep --algos hrl2e hiro hac --envs AntMazeHRL2E AntPush --seeds 0 1 2 3 4 -f logs
@@ -7,13 +7,13 @@ per algorithm, env and seed, on this machine or a Ray cluster, resumable.
 
 Each trial is ``sb3-hrl2e train --algo A --env E --seed S -f logs <zoo options>`` (every option the
 sweep does not know goes to the zoo: ``-n``, ``--eval-freq``, ``--eval-episodes``, ``-params``, ...)
-in the zoo's layout, ``logs/<algo>/<env name>_<run>/`` (run ids: :mod:`sb3_hrl2e.sweep.grid`), so
+in the zoo's layout, ``logs/<algo>/<env name>_<run>/`` (run ids: :mod:`sb3_hrl2e.zoo.sweep.grid`), so
 ``sb3-hrl2e plot`` draws it unchanged. Trials report each evaluation (success rate, mean return,
 env steps) to Tune, checkpoint the model and replay buffers into Tune every ``--checkpoint-freq``
-steps (:mod:`sb3_hrl2e.sweep.trial`), and are restarted from their latest checkpoint up to
+steps (:mod:`sb3_hrl2e.zoo.sweep.trial`), and are restarted from their latest checkpoint up to
 ``--max-failures`` times. Every trial ends with an evaluation of its final model. The sweep's
-progress (:mod:`sb3_hrl2e.sweep.progress`, in place of Tune's tables) is a live bar on a terminal
-and a few lines in a log. At the end a summary (:mod:`sb3_hrl2e.sweep.summary`) is printed and
+progress (:mod:`sb3_hrl2e.zoo.sweep.progress`, in place of Tune's tables) is a live bar on a terminal
+and a few lines in a log. At the end a summary (:mod:`sb3_hrl2e.zoo.sweep.summary`) is printed and
 written to ``logs/<name>_summary.csv``.
 
 Local by default (``ray.init()``: trials run side by side on this machine's cores, one each);
@@ -35,8 +35,8 @@ import sys
 from pathlib import Path
 from typing import Any, Optional, Sequence
 
-from sb3_hrl2e.sweep.grid import GRID_KEYS, make_config, run_dir, trial_name
-from sb3_hrl2e.sweep.summary import format_table, summarize, write_csv
+from sb3_hrl2e.zoo.sweep.grid import GRID_KEYS, make_config, run_dir, trial_name
+from sb3_hrl2e.zoo.sweep.summary import format_table, summarize, write_csv
 
 PAPER_GRID = {"algos": ["hrl2e", "hiro", "hac"], "envs": ["AntMazeHRL2E", "AntPush"], "seeds": [0, 1, 2, 3, 4]}
 
@@ -105,8 +105,8 @@ def _zoo_args(args: argparse.Namespace, zoo_args: Sequence[str]) -> list[str]:
 
 def _tuner(tune: Any, args: argparse.Namespace, config: Optional[dict], path: str, callbacks: Sequence[Any]) -> Any:
     """A new Tuner of the grid in ``config``, or (``config`` None) the saved one at ``path``."""
-    from sb3_hrl2e.sweep.progress import SweepProgress
-    from sb3_hrl2e.sweep.trial import run_trial
+    from sb3_hrl2e.zoo.sweep.progress import SweepProgress
+    from sb3_hrl2e.zoo.sweep.trial import run_trial
 
     trainable = tune.with_resources(run_trial, {"cpu": args.cpus_per_trial, "gpu": args.gpus_per_trial})
     if config is None:

@@ -1,10 +1,10 @@
 """``sb3-hrl2e compare``: algorithms compared over seeds at given steps, with the metrics of Agarwal
-et al. (NeurIPS 2021; :mod:`sb3_hrl2e.metrics`), from the runs ``sb3-hrl2e plot`` draws.
+et al. (NeurIPS 2021; :mod:`sb3_hrl2e.zoo.metrics`), from the runs ``sb3-hrl2e plot`` draws.
 
     sb3-hrl2e compare -f logs --env AntMazeHRL2E --algos hrl2e hiro hac --at 280000 350000 --after-warmup \\
         --protocol hrl2e authors-replan --out docs/results/fig3/five_seeds
 
-The runs are read as ``plot`` reads them (:func:`sb3_hrl2e.runs.success_curves`: one run per seed,
+The runs are read as ``plot`` reads them (:func:`sb3_hrl2e.zoo.runs.success_curves`: one run per seed,
 ``-i`` continuations joined, ``--protocol``'s evaluation files, ``--after-warmup``'s x-axis), and a
 step is in the units of ``plot``'s x-axis. Each run's score at a step is its success rate at its
 evaluation at exactly that step: a run without one (stopped earlier, or evaluated on another grid)
@@ -31,8 +31,8 @@ import os
 from pathlib import Path
 from typing import Optional, Sequence
 
-from sb3_hrl2e.runs import X_AXIS, SuccessCurve, rates_at, success_curves
-from sb3_hrl2e.metrics import first_success, improvement_estimate, iqm_estimate, mean_estimate
+from sb3_hrl2e.zoo.runs import X_AXIS, SuccessCurve, rates_at, success_curves
+from sb3_hrl2e.zoo.metrics import first_success, improvement_estimate, iqm_estimate, mean_estimate
 
 PRIMARY = "primary"
 SCORE_COLUMNS = ("algo", "protocol", "step", "n_seeds", "mean", "mean_ci_low", "mean_ci_high", "iqm", "iqm_ci_low", "iqm_ci_high")

@@ -1,4 +1,4 @@
-"""One sweep trial: ``sb3_hrl2e.train`` of one (algorithm, env, seed) in the zoo's layout, reporting
+"""One sweep trial: ``sb3_hrl2e.zoo.train`` of one (algorithm, env, seed) in the zoo's layout, reporting
 each evaluation to Ray Tune and checkpointing into it.
 
 Every ``checkpoint_freq`` steps the trial reports a Tune checkpoint holding the model
@@ -24,18 +24,18 @@ from typing import Any, Optional
 from ray import tune
 from stable_baselines3.common.callbacks import BaseCallback
 
-from sb3_hrl2e import train
+from sb3_hrl2e.zoo import train
 from sb3_hrl2e.common.callbacks import ProtocolEvalCallback
 from sb3_hrl2e.common.io import REPLAY_BUFFER_FILE
 from sb3_hrl2e.common.resume import ContinuingExperimentManager
-from sb3_hrl2e.sweep.grid import run_id, trial_argv
+from sb3_hrl2e.zoo.sweep.grid import run_id, trial_argv
 
 PROGRESS = "progress.json"
 EVALUATIONS = "evaluations.npz"
 
 
 def run_trial(config: dict[str, Any]) -> None:
-    """Tune's trainable: train the cell in ``config`` (see :mod:`sb3_hrl2e.sweep.grid`), from Tune's
+    """Tune's trainable: train the cell in ``config`` (see :mod:`sb3_hrl2e.zoo.sweep.grid`), from Tune's
     latest checkpoint of the trial when there is one. Runs in the directory the sweep was started
     from when this node has it, so relative paths in the zoo options mean what they meant there."""
     if os.path.isdir(config["cwd"]):
