@@ -147,3 +147,10 @@ def test_the_package_holds_only_the_two_layers():
     package = ROOT / "sb3_hrl2e"
     entries = {path.name for path in package.iterdir() if path.name != "__pycache__"}
     assert entries == {"__init__.py", "hrl2e", "hiro", "hac", "common", "zoo"}
+
+
+def test_the_sweeps_grid_leaves_checking_to_the_launcher():
+    """The sweep's config goes one way, grid -> trial -> train -> zoo: the grid never calls the launcher."""
+    graph = import_graph()
+    assert path_into(graph, "sb3_hrl2e.zoo.sweep.grid", "sb3_hrl2e.zoo.train") == []
+    assert path_into(graph, "sb3_hrl2e.zoo.sweep", "sb3_hrl2e.zoo.train") == ["sb3_hrl2e.zoo.sweep", "sb3_hrl2e.zoo.train"]

@@ -15,6 +15,7 @@ from sb3_hrl2e.zoo import enjoy, train
 from sb3_hrl2e.zoo.cli import build_parser
 from sb3_hrl2e.zoo.cli import main as cli_main
 from sb3_hrl2e.zoo.sweep import build_parser as sweep_parser
+from sb3_hrl2e.zoo.sweep import check_trials
 from sb3_hrl2e.zoo.sweep.grid import make_config
 from tests.conftest import gl_available
 from tests.processes import ROOT
@@ -105,7 +106,7 @@ def test_every_readme_command_parses(command):
         train.zoo_argv(argv[2:])
     elif argv[1] == "sweep":
         args, zoo_args = sweep_parser().parse_known_args(argv[2:])
-        make_config(args.algos, args.envs, args.seeds, args.folder, zoo_args, args.checkpoint_freq)
+        check_trials(make_config(args.algos, args.envs, args.seeds, args.folder, zoo_args, args.checkpoint_freq))
     else:
         build_parser().parse_args(argv[1:])
 

@@ -21,7 +21,8 @@ from ray import tune  # noqa: E402
 from sb3_hrl2e.zoo import register  # noqa: E402
 from sb3_hrl2e.zoo.cli import main as cli_main  # noqa: E402
 from sb3_hrl2e.zoo.plots import plot_success  # noqa: E402
-from sb3_hrl2e.zoo.sweep import sweep  # noqa: E402
+from sb3_hrl2e.zoo.sweep import check_trials, sweep  # noqa: E402
+from sb3_hrl2e.zoo.sweep.grid import make_config  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 ENV = "PointMaze_UMaze-v3"
@@ -82,6 +83,15 @@ def test_bad_input_stops_with_one_error_line_before_ray_starts(argv, message, tm
     error = str(exit_info.value.code)
     assert error.startswith(message) and "\n" not in error, error
     assert ray.is_initialized() == ray_was_up and not (tmp_path / "logs").exists()
+
+
+def test_the_grid_describes_the_cells_and_the_launcher_checks_their_arguments(tmp_path):
+    config = make_config(["hrl2e", "hiro"], [ENV], [0, 1], tmp_path / "logs", ["-params", "no_such_key:1"], 200)
+    assert (config["algo"], config["env"], config["seed"]) == (["hrl2e", "hiro"], [ENV], [0, 1])
+    with pytest.raises(ValueError, match="^Unknown hyperparameter 'no_such_key' in -params for hrl2e"):
+        check_trials(config)
+    check_trials(make_config(["hrl2e", "hiro"], [ENV], [0, 1], tmp_path / "logs", ["-params", "batch_size:16"], 200))
+    assert not (tmp_path / "logs").exists()
 
 
 def test_sb3_hrl2e_sweep_is_the_same_command(tmp_path):

@@ -35,7 +35,7 @@ import sys
 from pathlib import Path
 from typing import Any, Optional, Sequence
 
-from sb3_hrl2e.zoo.sweep.grid import GRID_KEYS, make_config, run_dir, trial_name
+from sb3_hrl2e.zoo.sweep.grid import GRID_KEYS, make_config, run_dir, trial_argv, trial_name
 from sb3_hrl2e.zoo.sweep.summary import format_table, summarize, write_csv
 
 PAPER_GRID = {"algos": ["hrl2e", "hiro", "hac"], "envs": ["AntMazeHRL2E", "AntPush"], "seeds": [0, 1, 2, 3, 4]}
@@ -103,13 +103,31 @@ def _zoo_args(args: argparse.Namespace, zoo_args: Sequence[str]) -> list[str]:
     return [*zoo_args, "--num-threads", str(max(1, int(args.cpus_per_trial)))]
 
 
+def check_trials(config: dict[str, Any]) -> None:
+    """Raise ``ValueError`` where the launcher refuses a cell's ``sb3-hrl2e train`` arguments
+    (:func:`~sb3_hrl2e.zoo.sweep.grid.trial_argv`: a ``-params`` key an algorithm does not take, a
+    bad value, ...), before any trial starts. Each algorithm and env once: the seed changes nothing
+    the launcher checks."""
+    from sb3_hrl2e.zoo import train
+
+    for algo in config["algo"]:
+        for env_id in config["env"]:
+            train.zoo_argv(trial_argv({**config, "algo": algo, "env": env_id, "seed": config["seed"][0]}))
+
+
 def _tuner(tune: Any, args: argparse.Namespace, config: Optional[dict], path: str, callbacks: Sequence[Any]) -> Any:
-    """A new Tuner of the grid in ``config``, or (``config`` None) the saved one at ``path``."""
+    """A new Tuner of the grid in ``config``, or (``config`` None) the saved one at ``path``, its
+    files saved by an earlier version upgraded first (:mod:`sb3_hrl2e.zoo.sweep.saved`)."""
     from sb3_hrl2e.zoo.sweep.progress import SweepProgress
+    from sb3_hrl2e.zoo.sweep.saved import MOVED, upgrade
     from sb3_hrl2e.zoo.sweep.trial import run_trial
 
     trainable = tune.with_resources(run_trial, {"cpu": args.cpus_per_trial, "gpu": args.gpus_per_trial})
     if config is None:
+        rewritten = upgrade(path)
+        if rewritten:
+            print(f"note: {', '.join(rewritten)} of {path} named {MOVED[0]}, the sweep's module path before "
+                  f"{MOVED[1]}: rewritten under the new path", file=sys.stderr)
         return tune.Tuner.restore(path, trainable, resume_errored=True)
     param_space = {**config, "cwd": os.getcwd(), **{key: tune.grid_search(config[key]) for key in GRID_KEYS}}
     storage, name = path.rsplit("/", 1)
@@ -149,6 +167,7 @@ def sweep(argv: Sequence[str], callbacks: Sequence[Any] = ()) -> Any:
         else:
             config = make_config(args.algos, args.envs, args.seeds, args.folder, _zoo_args(args, zoo_args),
                                  args.checkpoint_freq)
+            check_trials(config)
             if tune.Tuner.can_restore(path):
                 raise ValueError(f"a sweep named {args.name!r} is already at {path}: add --resume to continue it, "
                                  "or give another --name")

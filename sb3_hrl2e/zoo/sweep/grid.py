@@ -38,14 +38,15 @@ def _check_list(name: str, values: Sequence[Any]) -> None:
 def make_config(algos: Sequence[str], envs: Sequence[str], seeds: Sequence[int], folder: str | os.PathLike,
                 zoo_args: Sequence[str], checkpoint_freq: int) -> dict[str, Any]:
     """The trials' config, with the lists of algorithms, env ids and seeds under :data:`GRID_KEYS`
-    (Tune's ``grid_search`` makes a trial of each combination; :func:`trial_argv` reads one).
+    (Tune's ``grid_search`` makes a trial of each combination; :func:`trial_argv` reads one). The
+    zoo arguments are checked by the launcher, on each cell's :func:`trial_argv`, where the sweep
+    starts (:func:`sb3_hrl2e.zoo.sweep.check_trials`), not here: the grid only describes the cells.
 
     Raises ``ValueError`` (naming the accepted values) for an unknown algorithm or env, an empty or
-    repeated list, a non-positive ``checkpoint_freq``, a zoo option the sweep sets itself, or a
-    ``-params`` key an algorithm does not take.
+    repeated list, a non-positive ``checkpoint_freq`` or a zoo option the sweep sets itself.
     """
     import envs as our_envs
-    from sb3_hrl2e.zoo import register, train
+    from sb3_hrl2e.zoo import register
 
     _check_list("--algos", algos)
     for algo in algos:
@@ -67,9 +68,6 @@ def make_config(algos: Sequence[str], envs: Sequence[str], seeds: Sequence[int],
         "seeds": list(seeds),
         "first_run_id": 1 + max(_latest_run_id(folder, algo, env_id) for algo in algos for env_id in env_ids),
     }
-    for algo in algos:
-        for env_id in env_ids:
-            train.zoo_argv(trial_argv({**config, "algo": algo, "env": env_id, "seed": seeds[0]}))
     return {**config, "algo": list(algos), "env": env_ids, "seed": list(seeds)}
 
 
