@@ -111,10 +111,28 @@ def test_learn_with_progress_bar_on_a_terminal_keeps_sb3_bar(monkeypatch):
     from sb3_hrl2e import HIRO
     from tests.toy_env import PointEnv
 
+    monkeypatch.setattr("sys.stdout", Terminal())
     monkeypatch.setattr("sys.stderr", Terminal())
     model = HIRO(PointEnv(), learning_starts=20, policy_kwargs=dict(net_arch=[8]), buffer_size=1000, batch_size=10)
     callback = model._init_callback(None, progress_bar=True)
     assert any(isinstance(c, ProgressBarCallback) for c in callback.callbacks)
+
+
+def test_train_into_a_file_from_a_terminal_writes_lines_with_the_rate_not_sb3_bar(monkeypatch):
+    """``train --progress > train.log`` (or ``| tee train.log``) on a terminal: SB3's bar, which rich
+    draws on stdout, would leave the file one line whose rate reads ``? it/s`` after a long last
+    evaluation; the lines go to the terminal, with the rate, and the file gets no progress line."""
+    from sb3_hrl2e import HIRO
+    from tests.toy_env import PointEnv
+
+    log, terminal = io.StringIO(), Terminal()
+    monkeypatch.setattr("sys.stdout", log)
+    monkeypatch.setattr("sys.stderr", terminal)
+    model = HIRO(PointEnv(), learning_starts=20, policy_kwargs=dict(net_arch=[8]), buffer_size=1000, batch_size=10)
+    model.learn(100, progress_bar=True)
+    lines = terminal.getvalue().splitlines()
+    assert lines[0] == "training: started (100 steps)" and lines[-1].endswith(" steps/s") and len(lines) == 5
+    assert "100/100" not in log.getvalue() and "it/s" not in log.getvalue()
 
 
 def test_each_quarter_says_how_long_is_left_at_the_rate_so_far():

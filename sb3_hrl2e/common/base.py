@@ -213,9 +213,9 @@ class HierarchicalAlgorithm(PlayingMixin, CheckedSaveLoadMixin, OffPolicyAlgorit
         return OffPolicyAlgorithm._wrap_env(env, verbose, monitor_wrapper)
 
     def _init_callback(self, callback: MaybeCallback, progress_bar: bool = False) -> BaseCallback:
-        """SB3's callback set-up, the progress display from :func:`progress_callback`: off a terminal
-        :class:`TrainingProgress`'s few lines on stderr instead of SB3's bar (which a log file gets
-        once, at its last state)."""
+        """SB3's callback set-up, the progress display from :func:`progress_callback`: with stdout
+        off a terminal :class:`TrainingProgress`'s few lines on stderr instead of SB3's bar (which a
+        log file gets once, at its last state)."""
         if not progress_bar:
             return super()._init_callback(callback)
         if not isinstance(callback, BaseCallback):  # a list, a function or None, as SB3 converts them

@@ -104,9 +104,10 @@ def progress(total: float, desc: str, unit: str, stream: Optional[IO[str]] = Non
 
 
 class TrainingProgress(BaseCallback):
-    """``learn(progress_bar=True)`` or ``train --progress`` off a terminal (into a log file): the steps
-    still to train as :class:`LineProgress` lines (``training: 25% (2500 of 10000 steps)``, and an end
-    line with the time and steps/s), where SB3's live bar would write its last state once, with no rate.
+    """``learn(progress_bar=True)`` or ``train --progress`` into a log file or a pipe: the steps still
+    to train as :class:`LineProgress` lines on stderr (``training: 25% (2500 of 10000 steps)``, and an
+    end line with the time and steps/s), where SB3's live bar would leave its last state once, with a
+    rate over its last 30 s only: after an evaluation of more than 30 s at the last step, ``? it/s``.
     :func:`progress_callback` picks it or SB3's bar."""
 
     def __init__(self, stream: Optional[IO[str]] = None):
@@ -131,6 +132,8 @@ class TrainingProgress(BaseCallback):
 
 
 def progress_callback() -> BaseCallback:
-    """The training progress display where SB3 or the zoo would put its bar: that bar when stderr is a
-    terminal, :class:`TrainingProgress` otherwise (used by ``learn(progress_bar=True)`` and ``train --progress``)."""
-    return ProgressBarCallback() if is_terminal(sys.stderr) else TrainingProgress()
+    """The training progress display where SB3 or the zoo would put its bar (``learn(progress_bar=True)``,
+    ``train --progress``): that bar when stdout, where rich draws it, is a terminal; otherwise
+    :class:`TrainingProgress` (``train ... > train.log``, ``| tee train.log``: stdout a file or a pipe,
+    whatever stderr is)."""
+    return ProgressBarCallback() if is_terminal(sys.stdout) else TrainingProgress()

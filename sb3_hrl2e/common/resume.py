@@ -120,8 +120,8 @@ class ContinuingExperimentManager(ExperimentManager):
       ``learning_starts``, the closest distance to the target recorded, and besides the primary
       protocol (on the zoo's evaluation env, with ``--eval-env-kwargs``) each protocol of
       ``eval_protocols[1:]`` on its own env and in its own ``evaluations_<protocol>.npz``;
-    - ``--progress`` off a terminal (a log file) gives :class:`TrainingProgress`'s few lines in
-      place of the zoo's bar, which a file gets once, at its last state.
+    - ``--progress`` with stdout off a terminal (a log file, a pipe) gives :class:`TrainingProgress`'s
+      few lines in place of the zoo's bar, which a file gets once, at its last state.
 
     :param eval_protocols: protocol names, the primary first (the one ``--eval-protocol`` set up
         the zoo's evaluation env for); the zoo's ``ExperimentManager`` arguments follow
