@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import yaml
 
-from sb3_hrl2e.zoo.plots import plot_success
+from sb3_hrl2e.zoo.plots import format_steps, plot_success
 from sb3_hrl2e.zoo.runs import learning_starts_of, load_success_curves
 
 
@@ -99,3 +99,27 @@ def test_ci_draws_the_bootstrap_interval_of_the_mean_instead_of_the_std(tmp_path
     mean, spread = 1.75 / 3, np.std([0.25, 0.5, 1.0])
     assert _band_at(std, 20_000) == [round(mean - spread, 6), round(mean + spread, 6)]
     assert std.get_legend().get_title().get_text() == "mean +- 1 std"
+
+
+def test_steps_read_as_thousands_and_millions():
+    assert [format_steps(s) for s in (0, -0.0, 950, 1000, 12_500, 100_000, 150_000, 1_000_000, 1_500_000)] == [
+        "0", "0", "950", "1k", "12.5k", "100k", "150k", "1M", "1.5M"]
+
+
+def test_a_run_of_100k_to_250k_steps_gets_tick_labels_that_do_not_run_together(tmp_path):
+    """One corridor run evaluated from 100k to 250k steps: six-digit labels at 20k steps overlapped
+    (``100000120000140000...``); the labels read ``100k`` and do not touch."""
+    run = tmp_path / "hiro" / "hrl2e-AntCorridor-v0_1"
+    run.mkdir(parents=True)
+    timesteps = np.arange(100_000, 250_001, 10_000)
+    np.savez(run / "evaluations.npz", timesteps=timesteps, results=-np.ones((len(timesteps), 2)),
+             successes=np.zeros((len(timesteps), 2), dtype=bool))
+    fig = plot_success(tmp_path, "hrl2e/AntCorridor-v0", ["hiro"], tmp_path / "corridor")
+    fig.canvas.draw()
+    ax = fig.axes[0]
+    low, high = ax.get_xlim()
+    shown = [label for label in ax.get_xticklabels() if low <= label.get_position()[0] <= high]
+    assert len(shown) >= 3 and all(label.get_text().endswith("k") for label in shown)
+    assert "100k" in [label.get_text() for label in shown]
+    boxes = sorted((label.get_window_extent() for label in shown), key=lambda box: box.x0)
+    assert all(left.x1 < right.x0 for left, right in zip(boxes, boxes[1:])), [label.get_text() for label in shown]

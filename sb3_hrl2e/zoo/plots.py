@@ -22,6 +22,25 @@ from sb3_hrl2e.zoo.metrics import mean_band
 BAND = {False: "mean +- 1 std", True: "mean, 95% bootstrap CI"}
 
 
+def format_steps(steps: float, position: Optional[int] = None) -> str:
+    """A step count as an axis reads it: ``950``, ``100k``, ``12.5k``, ``1.5M`` (the function of a
+    matplotlib ``FuncFormatter``, which passes the tick's ``position`` too)."""
+    for scale, suffix in ((1e6, "M"), (1e3, "k")):
+        if abs(steps) >= scale:
+            return f"{steps / scale:g}{suffix}"
+    return f"{steps + 0.0:g}"  # + 0.0: no "-0"
+
+
+def step_axis(axis: Any) -> None:
+    """Label a matplotlib axis of steps with :func:`format_steps` and let matplotlib choose how many
+    ticks fit its length (``MaxNLocator(nbins="auto")``), so that labels such as ``100000`` and
+    ``120000`` do not run together."""
+    from matplotlib.ticker import FuncFormatter, MaxNLocator
+
+    axis.set_major_locator(MaxNLocator(nbins="auto", steps=[1, 2, 2.5, 5, 10]))
+    axis.set_major_formatter(FuncFormatter(format_steps))
+
+
 def draw_mean(ax: Any, x: np.ndarray, curves: np.ndarray, label: str, ci: bool = False,
               limits: Optional[tuple[float, float]] = None, **line: Any) -> Any:
     """Draw the mean of ``curves`` (n_runs, E) against ``x`` (E,) on ``ax`` with a band: +-1 std,
@@ -78,6 +97,7 @@ def plot_success(
             f"-f {folder} --eval-freq 5000 --eval-episodes 2` (an evaluation every 5000 steps)"
         )
     ax.set_xlabel(X_AXIS[after_warmup])
+    step_axis(ax.xaxis)
     ax.set_ylabel("success rate" + (f" ({protocol!r} protocol)" if protocol else ""))
     ax.set_ylim(-0.02, 1.02)
     ax.set_title(title or env_id)
