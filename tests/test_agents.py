@@ -8,11 +8,16 @@ collects another return."""
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 
+from sb3_hrl2e.common.evaluation import make_evaluation_env
 from sb3_hrl2e.zoo.cli import evaluate, load_model
+from sb3_hrl2e.zoo.metrics import success_interval
+from sb3_hrl2e.zoo.register import ALGORITHMS
 
-AGENTS = Path(__file__).resolve().parents[1] / "agents"
+ROOT = Path(__file__).resolve().parents[1]
+AGENTS = ROOT / "agents"
 MAX_BYTES = 5_000_000
 RETURN_TOLERANCE = 0.1  # relative, per episode
 
@@ -43,6 +48,44 @@ def check_recorded_success(agent: Path, report: Path) -> None:
 @pytest.mark.parametrize("agent", sorted(AGENTS.glob("*.zip")), ids=lambda path: path.name)
 def test_each_agent_reaches_its_recorded_success(agent, tmp_path):
     check_recorded_success(agent, tmp_path / "replayed.json")
+
+
+@pytest.mark.skipif(not list(AGENTS.glob("*.zip")), reason="agents/ holds no agent yet")
+@pytest.mark.parametrize("agent", sorted(AGENTS.glob("*.zip")), ids=lambda path: path.name)
+def test_each_agent_loads_safely_and_with_sb3s_load_and_both_play_the_same_action(agent):
+    """What the file names (its policy class, spaces, schedule) loads both ways: rebuilt from readable
+    fields (``safe=True``), and unpickled by SB3's own ``load``."""
+    recorded = json.loads(agent.with_suffix(".evaluation.json").read_text())
+    algorithm = ALGORITHMS[recorded["algo"]]
+    env = make_evaluation_env(recorded["env"], recorded["protocol"])
+    obs, _ = env.reset(seed=recorded["seed"])
+    actions = []
+    for model in (algorithm.load(agent, device="cpu", safe=True), algorithm.load(agent, device="cpu")):
+        assert type(model) is algorithm and model.observation_space == env.observation_space
+        action, _ = model.predict(obs[None], state=None, episode_start=np.ones(1, dtype=bool), deterministic=True)
+        actions.append(action[0])
+    env.close()
+    assert env.action_space.contains(actions[0]) and np.abs(actions[0]).max() > 0
+    np.testing.assert_array_equal(actions[0], actions[1])
+
+
+@pytest.mark.skipif(not list(AGENTS.glob("*.zip")), reason="agents/ holds no agent yet")
+@pytest.mark.parametrize("agent", sorted(AGENTS.glob("*.zip")), ids=lambda path: path.name)
+def test_each_agent_has_its_100_episodes_and_the_pages_quote_them_with_the_interval(agent):
+    """``<name>.evaluation-100.json`` (``sb3-hrl2e evaluate ... -n 100``): 100 episodes of the
+    ``hrl2e`` protocol from seed 10000, whose Wilson interval is the one recorded, and
+    ``agents/README.md`` quotes the rate with that interval (the front page too, for HIRO's)."""
+    record = json.loads(agent.with_name(f"{agent.stem}.evaluation-100.json").read_text())
+    assert (record["model"], record["n_episodes"], record["seed"], record["protocol"]) == (
+        f"agents/{agent.name}", 100, 10_000, "hrl2e")
+    rate = success_interval(record["successes"])
+    assert record["success_rate"] == rate.point and len(record["returns"]) == 100
+    assert (record["success_interval"]["low"], record["success_interval"]["high"]) == pytest.approx((rate.low, rate.high))
+    quoted = f"{rate.point:.2f} [{rate.low:.2f}, {rate.high:.2f}]"
+    (row,) = [line for line in (AGENTS / "README.md").read_text().splitlines() if line.startswith(f"| `{agent.name}` |")]
+    assert f"**{quoted}** ({sum(record['successes'])} of 100)" in row
+    if agent.stem == "hiro":
+        assert f"{quoted} of 100 episodes" in " ".join((ROOT / "README.md").read_text().split())
 
 
 def test_the_check_passes_a_faithful_record_and_fails_a_wrong_one(tmp_path):

@@ -76,6 +76,17 @@ def test_latest_run_lookup_skips_run_folders_without_a_model(saved_model, tmp_pa
         latest_model(tmp_path / "logs", "hrl2e", "AntMaze", exp_id=3)
 
 
+def test_evaluate_gives_the_success_rate_with_its_wilson_interval(saved_model, tmp_path, capsys):
+    out = tmp_path / "e.json"
+    cli_main(["evaluate", str(saved_model), "--env", "AntMaze", "-n", "2", "--max-episode-steps", "5", "--json", str(out)])
+    assert "success rate 0.00 [0.00, 0.66] (0 of 2, 95% Wilson interval), mean return " in capsys.readouterr().out
+    report = json.loads(out.read_text())
+    assert report["successes"] == [False, False] and report["success_rate"] == 0.0
+    interval = report["success_interval"]
+    assert (interval["method"], interval["confidence"], interval["low"]) == ("wilson", 0.95, 0.0)
+    assert interval["high"] == pytest.approx(1.96**2 / (2 + 1.96**2), abs=1e-3)  # k = 0: z^2 / (n + z^2)
+
+
 def test_evaluate_errors_name_the_accepted_values(saved_model, tmp_path):
     with pytest.raises(SystemExit, match=r"'hac2'.*'hiro', 'hrl2e'"):
         cli_main(["evaluate", str(saved_model), "--algo", "hac2", "--env", "AntMaze"])

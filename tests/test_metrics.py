@@ -12,6 +12,7 @@ from sb3_hrl2e.zoo.metrics import (
     mean_band,
     mean_estimate,
     probability_of_improvement,
+    success_interval,
 )
 
 
@@ -97,3 +98,21 @@ def test_first_success_is_the_first_positive_evaluation():
     assert first_success([10, 20], [0.0, 0.0]) is None
     with pytest.raises(ValueError, match="same shape"):
         first_success([10, 20], [0.0])
+
+
+def test_the_success_interval_is_wilsons_score_interval():
+    # Wilson's interval by its formula: (p + z^2 / 2n +- z sqrt(p (1 - p) / n + z^2 / 4n^2)) / (1 + z^2 / n)
+    z = scipy.stats.norm.ppf(0.975)
+    for k, n in [(65, 100), (82, 100), (1, 10)]:
+        p = k / n
+        half = z * np.sqrt(p * (1 - p) / n + z**2 / (4 * n**2))
+        low, high = ((p + z**2 / (2 * n)) + np.array([-half, half])) / (1 + z**2 / n)
+        estimate = success_interval([True] * k + [False] * (n - k))
+        assert estimate.point == p and estimate.low == pytest.approx(low) and estimate.high == pytest.approx(high)
+    assert [round(v, 2) for v in success_interval([True] * 65 + [False] * 35)] == [0.65, 0.55, 0.74]
+    all_five = success_interval([True] * 5)
+    assert all_five.point == all_five.high == 1.0 and round(all_five.low, 2) == 0.57  # not [1, 1]
+    none = success_interval([False] * 20)
+    assert none.point == none.low == 0.0 and 0.15 < none.high < 0.17
+    with pytest.raises(ValueError, match="at least one episode"):
+        success_interval([])

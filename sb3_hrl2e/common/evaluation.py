@@ -142,8 +142,12 @@ def evaluate_success_batched(
     """One episode on each of ``envs`` (seeds ``seed, seed + 1, ...``) played together: one batched
     ``predict`` per step for all of them (the hierarchy state has a row per episode), each env
     stepped until its own episode ends, scored under ``protocol`` as :func:`evaluate_success` says
-    (which plays its episodes through this function one at a time). Same episodes and scores as
-    :func:`evaluate_success` with ``n_episodes=len(envs)``, for a fraction of the policy's cost.
+    (which plays its episodes through this function one at a time). The episodes of
+    :func:`evaluate_success` with ``n_episodes=len(envs)``, for a fraction of the policy's cost, up
+    to rounding: a batched ``predict`` rounds differently in the last bits of the actions, which on
+    the ant tasks' contacts can turn an episode into another walk (``agents/hiro.zip``, seeds
+    10000-10099: 90 successes played together, 82 one at a time), so the same seeds give the same
+    scores only in distribution.
 
     :param envs: independent (non-vectorized) envs, all built for ``protocol``
     """

@@ -117,11 +117,14 @@ def load_model(path: str | os.PathLike, algo: Optional[str] = None, safe: bool =
 def evaluate(path: str | os.PathLike, algo: Optional[str] = None, env: Optional[str] = None, n_episodes: int = 20,
              seed: int = 10_000, max_episode_steps: Optional[int] = None, json_path: Optional[str] = None,
              protocol: str = "hrl2e", safe: bool = True) -> dict:
-    """Deterministic success rate and return over ``n_episodes`` under an evaluation ``protocol``
-    (:data:`sb3_hrl2e.common.evaluation.PROTOCOLS`; ``max_episode_steps`` overrides its horizon);
-    printed, written as JSON (default: ``<model>.evaluation.json``), and returned as a dict."""
+    """Deterministic success rate, with its 95% Wilson interval over the episodes
+    (:func:`sb3_hrl2e.zoo.metrics.success_interval`), and return over ``n_episodes`` under an
+    evaluation ``protocol`` (:data:`sb3_hrl2e.common.evaluation.PROTOCOLS`; ``max_episode_steps``
+    overrides its horizon); printed, written as JSON (default: ``<model>.evaluation.json``), and
+    returned as a dict."""
     from sb3_hrl2e.common.evaluation import evaluate_success, get_protocol, make_evaluation_env
     from sb3_hrl2e.common.progress import progress
+    from sb3_hrl2e.zoo.metrics import CONFIDENCE, success_interval
 
     get_protocol(protocol)
 
@@ -134,16 +137,19 @@ def evaluate(path: str | os.PathLike, algo: Optional[str] = None, env: Optional[
         result = evaluate_success(model, eval_env, n_episodes=n_episodes, seed=seed, deterministic=True, protocol=protocol,
                                   progress=bar)
     eval_env.close()
+    rate = success_interval(result.successes)
     report = {
         "model": str(path), "algo": algo, "env": env, "n_episodes": n_episodes, "protocol": protocol, "max_episode_steps": horizon,
-        "seed": seed, "success_rate": result.success_rate, "mean_return": result.mean_return,
-        "successes": result.successes, "returns": result.returns, "lengths": result.lengths,
+        "seed": seed, "success_rate": result.success_rate,
+        "success_interval": {"method": "wilson", "confidence": CONFIDENCE, "low": rate.low, "high": rate.high},
+        "mean_return": result.mean_return, "successes": result.successes, "returns": result.returns, "lengths": result.lengths,
     }
     json_path = json_path or str(path.with_suffix(".evaluation.json"))
     with open(json_path, "w") as f:
         json.dump(report, f, indent=2)
     print(f"{algo} on {env}, {n_episodes} deterministic episodes of at most {horizon} steps ({protocol!r} protocol): "
-          f"success rate {result.success_rate:.2f}, mean return {result.mean_return:.1f} (written to {json_path})")
+          f"success rate {result.success_rate:.2f} [{rate.low:.2f}, {rate.high:.2f}] ({sum(result.successes)} of {n_episodes}, "
+          f"95% Wilson interval), mean return {result.mean_return:.1f} (written to {json_path})")
     return report
 
 

@@ -14,6 +14,10 @@ Statistical Precipice" (NeurIPS 2021, https://arxiv.org/abs/2108.13264), compute
 - the first evaluation with a positive success rate of one run (the HRL2E paper's headline metric,
   Sec. V-B).
 
+And over the episodes of one agent, not over seeds: the Wilson score interval of its success rate
+(:func:`success_interval`; the episodes are independent trials of one agent, so the count of
+successes is binomial).
+
 The intervals are percentile bootstrap intervals (``method="percentile"``: the 2.5 % and 97.5 %
 quantiles of the statistic over the resamples), the default of rliable's
 ``get_interval_estimates`` (github google-research/rliable, ``rliable/library.py``), with a fixed
@@ -182,3 +186,19 @@ def first_success(steps: Sequence[int] | np.ndarray, rates: Sequence[float] | np
         raise ValueError(f"steps and rates must have the same shape, got {steps.shape} and {rates.shape}")
     positive = steps[rates > 0]
     return int(positive[0]) if positive.size else None
+
+
+def success_interval(successes: Sequence[bool], confidence: float = CONFIDENCE) -> Estimate:
+    """An agent's success rate over its episodes with the Wilson score interval of a binomial
+    proportion (Wilson 1927; ``scipy.stats.binomtest(k, n).proportion_ci(method="wilson")``), which
+    stays inside [0, 1] and, unlike the normal approximation, is not empty at 0 or n successes.
+
+    :param successes: (n_episodes,) whether each episode reached the target
+    :raises ValueError: no episode
+    """
+    n = len(successes)
+    if n == 0:
+        raise ValueError("successes must hold at least one episode")
+    k = int(np.count_nonzero(successes))
+    interval = scipy.stats.binomtest(k, n).proportion_ci(confidence_level=confidence, method="wilson")
+    return Estimate(k / n, float(interval.low), float(interval.high))
