@@ -26,14 +26,15 @@ Redrawing, x = steps after the random warm-up (the paper's axis; the warm-up is 
   algorithm the mean over seeds with its 95 % band (over the episodes every seed reached;
   ``--smooth`` averages each run over a window of episodes first);
 - ``comparison.csv`` / ``comparison.md``: every (algo, seed, protocol) at the paper's points (the
-  markdown table of ``docs/results/fig3/README.md``);
+  markdown table of ``docs/results/fig3/rounds.md``);
 - ``statistics.csv`` / ``statistics.md``: per algorithm and protocol at its paper's points, over the
   seeds that reached the point: mean and IQM with 95 % bootstrap CIs, and P(HRL2E > algorithm)
   with its CI (Agarwal et al., NeurIPS 2021; :mod:`sb3_hrl2e.zoo.metrics`);
 - ``first_success.csv`` / ``first_success.md``: per run and protocol, the first evaluation with a
   positive success rate (the paper's headline metric), or none up to its last evaluation;
-- ``README.md``, where ``--out`` has one: its copies of the three markdown tables are replaced by the
-  new ones (each found by the start of its header line; the text around them is left as it is).
+- ``README.md`` and ``rounds.md`` (the results page and its round log), where ``--out`` has them:
+  their copies of the three markdown tables are replaced by the new ones (each found by the start
+  of its header line; the text around them is left as it is).
 """
 
 from __future__ import annotations
@@ -72,8 +73,10 @@ ROWS = ({algo: (algo.upper(), algo) for algo in PAPER_FIG3A} | {AUTHORS_CODE: ("
         | {f"{algo}{EARLIER}": (f"{algo.upper()}, earlier preset", algo) for algo in ("hrl2e", "hiro")})
 COLOURS = {"hrl2e": "tab:red", "hiro": "tab:blue", "hac": "tab:purple", AUTHORS_CODE: "tab:green"}
 EPISODE_COLUMNS = ("episode", "end_step", "return", "length", "success")
-#: the tables README.md shows: the file each is redrawn in, and the start of its header line
-README_TABLES = {
+#: the pages of ``--out`` that show the tables: the results page and its round log
+PAGES = ("README.md", "rounds.md")
+#: the tables the pages show: the file each is redrawn in, and the start of its header line
+PAGE_TABLES = {
     "statistics.md": "| algo | protocol | steps after the warm-up |",
     "first_success.md": "| algo | protocol | seed ",
     "comparison.md": "| algo | steps after the warm-up | env steps |",
@@ -437,25 +440,29 @@ def first_success_table(found: dict, warmup: int, out: Path) -> None:
     print(f"wrote {out}/first_success.csv and first_success.md")
 
 
-def refresh_readme(out: Path) -> None:
-    """Replace each of :data:`README_TABLES` in ``out/README.md`` (the lines from its header to the
-    next line that is not a table row) by the file just redrawn; a README without one of them is
-    told on stdout and otherwise kept."""
-    readme = out / "README.md"
-    if not readme.is_file():
+def refresh_pages(out: Path) -> None:
+    """Replace each of :data:`PAGE_TABLES` in the :data:`PAGES` of ``out`` that show it (the lines
+    from its header to the next line that is not a table row) by the file just redrawn; a table
+    that no page shows is told on stdout, and the pages are otherwise kept."""
+    pages = {name: (out / name).read_text().splitlines() for name in PAGES if (out / name).is_file()}
+    if not pages:
         return
-    lines = readme.read_text().splitlines()
-    for name, header in README_TABLES.items():
-        start = next((i for i, line in enumerate(lines) if line.startswith(header)), None)
-        if start is None:
-            print(f"{readme} has no table starting {header!r}: {name} not copied in")
-            continue
-        end = start
-        while end < len(lines) and lines[end].startswith("|"):
-            end += 1
-        lines[start:end] = (out / name).read_text().splitlines()
-    readme.write_text("\n".join(lines) + "\n")
-    print(f"refreshed the tables of {readme}")
+    for table, header in PAGE_TABLES.items():
+        shown = False
+        for lines in pages.values():
+            start = next((i for i, line in enumerate(lines) if line.startswith(header)), None)
+            if start is None:
+                continue
+            end = start
+            while end < len(lines) and lines[end].startswith("|"):
+                end += 1
+            lines[start:end] = (out / table).read_text().splitlines()
+            shown = True
+        if not shown:
+            print(f"no page of {out} ({', '.join(pages)}) has a table starting {header!r}: {table} not copied in")
+    for name, lines in pages.items():
+        (out / name).write_text("\n".join(lines) + "\n")
+    print(f"refreshed the tables of {', '.join(str(out / name) for name in pages)}")
 
 
 def main() -> None:
@@ -480,7 +487,7 @@ def main() -> None:
     table(found, warmup, args.out)
     statistics_table(found, warmup, args.out)
     first_success_table(found, warmup, args.out)
-    refresh_readme(args.out)
+    refresh_pages(args.out)
     returns = episodes(args.out)
     if returns:
         plot_returns(returns, env_id, args.out, args.smooth)

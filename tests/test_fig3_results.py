@@ -179,18 +179,26 @@ def test_collect_writes_the_training_episodes_and_fig3c_draws_their_mean(tmp_pat
         fig3.plot_returns(returns, "hrl2e/AntMazeHRL2E-v0", out, smooth=0)
 
 
-def test_the_readme_gets_the_new_tables_and_keeps_its_text(tmp_path, capsys):
+def test_the_pages_get_the_new_tables_and_keep_their_text(tmp_path, capsys):
     fig3 = _script()
     (tmp_path / "statistics.md").write_text("| algo | protocol | steps after the warm-up | seeds |\n|---|---|---|---|\n| HRL2E | `hrl2e` | 70k | 5 of 5 |\n")
     (tmp_path / "first_success.md").write_text("| algo | protocol | seed 0 | seed 4 |\n|---|---|---|---|\n| HIRO | `hrl2e` | 200k | - |\n")
-    (tmp_path / "comparison.md").write_text("| algo | steps after the warm-up | env steps | x |\n|---|---|---|---|\n")
+    (tmp_path / "comparison.md").write_text("| algo | steps after the warm-up | env steps | x |\n|---|---|---|---|\n| HAC | 70k | 170k | 0.00 |\n")
     readme = ("# Fig. 3\n\nintro\n\n| algo | protocol | steps after the warm-up | seeds |\n|---|---|---|---|\n"
               "| HRL2E | `hrl2e` | 70k | 3 of 3 |\n| HRL2E | `hrl2e` | 140k | 3 of 3 |\n\nbetween\n\n"
               "| algo | protocol | seed 0 | seed 1 |\n|---|---|---|---|\n| HIRO | `hrl2e` | 200k | 230k |\nafter, no blank line\n")
+    rounds = "# Rounds\n\n| algo | steps after the warm-up | env steps | x |\n|---|---|---|---|\n| HRL2E | 70k | 170k | - |\n\nend\n"
     (tmp_path / "README.md").write_text(readme)
-    fig3.refresh_readme(tmp_path)
+    (tmp_path / "rounds.md").write_text(rounds)
+    fig3.refresh_pages(tmp_path)
     assert (tmp_path / "README.md").read_text() == (
         "# Fig. 3\n\nintro\n\n| algo | protocol | steps after the warm-up | seeds |\n|---|---|---|---|\n"
         "| HRL2E | `hrl2e` | 70k | 5 of 5 |\n\nbetween\n\n"
         "| algo | protocol | seed 0 | seed 4 |\n|---|---|---|---|\n| HIRO | `hrl2e` | 200k | - |\nafter, no blank line\n")
-    assert "has no table starting '| algo | steps after the warm-up | env steps |': comparison.md not copied in" in capsys.readouterr().out
+    assert (tmp_path / "rounds.md").read_text() == (
+        "# Rounds\n\n| algo | steps after the warm-up | env steps | x |\n|---|---|---|---|\n| HAC | 70k | 170k | 0.00 |\n\nend\n")
+    assert "not copied in" not in capsys.readouterr().out
+    (tmp_path / "rounds.md").unlink()
+    fig3.refresh_pages(tmp_path)
+    assert ("no page of " + str(tmp_path) + " (README.md) has a table starting '| algo | steps after the warm-up | env steps |': "
+            "comparison.md not copied in") in capsys.readouterr().out

@@ -1,0 +1,60 @@
+"""The results pages are pages a reader decides from: each experiment's page at most 200 lines, with
+its figure, verdict, runs (one line each) and the commands that reproduce it, the round-by-round log
+in ``rounds.md`` beside it; ``docs/results/README.md`` an index of one line per experiment."""
+
+import re
+
+import pytest
+
+from tests.processes import ROOT
+
+RESULTS = ROOT / "docs" / "results"
+MAX_LINES = 200
+#: each experiment page's sections, in order
+SECTIONS = {
+    "fig3": ["Whose gap is it", "Verdict", "At the paper's points", "First success", "The runs", "Reproduce"],
+    "corridor": ["Verdict", "First marks", "The runs", "Reproduce"],
+}
+
+
+def headings(text: str) -> list[str]:
+    """The ``## `` headings of a markdown page, code blocks skipped."""
+    return re.findall(r"^## (.*)$", re.sub(r"```.*?```", "", text, flags=re.S), flags=re.M)
+
+
+@pytest.mark.parametrize("experiment", sorted(SECTIONS))
+def test_an_experiment_page_is_short_and_links_its_round_log(experiment):
+    text = (RESULTS / experiment / "README.md").read_text()
+    assert len(text.splitlines()) <= MAX_LINES
+    found = [next((h for h in headings(text) if h.startswith(section)), None) for section in SECTIONS[experiment]]
+    assert None not in found, f"{experiment}: sections {SECTIONS[experiment]}, found {headings(text)}"
+    assert [headings(text).index(h) for h in found] == sorted(headings(text).index(h) for h in found)
+    assert "](rounds.md" in text and (RESULTS / experiment / "rounds.md").is_file()
+    assert re.search(r"^!\[.*\]\(\w+\.png\)$", text, flags=re.M), f"{experiment}: no figure"
+    assert "```bash\nsb3-hrl2e train " in text or "```bash\n# " in text, f"{experiment}: no commands"
+
+
+def test_the_fig3_page_has_its_place_for_whose_gap_it_is_near_the_top():
+    text = (RESULTS / "fig3" / "README.md").read_text()
+    assert headings(text)[0] == "Whose gap is it"
+    section = text.split("## Whose gap is it\n", 1)[1].split("\n## ", 1)[0]
+    assert section.strip() == "Pending: issues 39 (crossing runs, differential check) and 40 (the authors' loop, three seeds)."
+
+
+def test_the_fig3_runs_table_has_one_line_per_run():
+    text = (RESULTS / "fig3" / "README.md").read_text()
+    table = text.split("## The runs\n", 1)[1].split("\n## ", 1)[0]
+    runs = re.findall(r"^\| `([\w-]+)` \|", table, flags=re.M)
+    files = sorted(path.stem for path in (RESULTS / "fig3").glob("*_seed[0-9].csv"))
+    assert sorted(runs) == files
+
+
+def test_the_results_index_gives_each_experiment_one_line_with_its_page():
+    text = (RESULTS / "README.md").read_text()
+    rows = [line for line in text.splitlines() if line.startswith("| ") and not line.startswith("| experiment |")]
+    assert len(rows) >= 4 and headings(text) == []
+    for row in rows:
+        experiment, headline, page = [cell.strip() for cell in row.strip("|").split(" | ")]
+        (target,) = re.findall(r"\]\(([^)]+)\)", page)
+        assert (RESULTS / target).is_file(), row
+        assert re.search(r"\d", headline), f"no number in the headline of {experiment}"
