@@ -28,8 +28,8 @@ def test_samplers_are_registered_and_suggest_constructor_arguments(algo):
     assert SEARCHED["hiro"] | SEARCHED.get(algo, set()) <= set(sampled)
     # --trial-id: a trial's parameters convert to the same hyperparameters
     assert zoo_opt.HYPERPARAMS_CONVERTER[algo](trial.params) == sampled
-    register.build_model(algo, "PointMaze_UMaze-v3", register.entry_for(register.load_config(register.config_path(algo)), "PointMaze_UMaze-v3"),
-                    policy_kwargs="dict(net_arch=[8])", buffer_size=100, **sampled)
+    entry = register.entry_for(register.load_config(register.config_path(algo)), "PointMaze_UMaze-v3")
+    register.build_model(algo, "PointMaze_UMaze-v3", entry, policy_kwargs="dict(net_arch=[8])", buffer_size=100, **sampled)
 
 
 TINY = ["learning_starts:100", "batch_size:16", "buffer_size:1000", "policy_kwargs:dict(net_arch=[16])"]

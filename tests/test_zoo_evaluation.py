@@ -64,7 +64,7 @@ def test_checkpoints_keep_the_buffers_and_i_continues_the_step_count(tmp_path):
 
     entry = register.entry_for(register.load_config(register.config_path("hrl2e")), "hrl2e/AntMazeHRL2E-v0")
     model = register.build_model("hrl2e", "hrl2e/AntMazeHRL2E-v0", entry, learning_starts=50, batch_size=16, buffer_size=2000,
-                            gate_learning_starts=20, policy_kwargs=dict(net_arch=[16]))
+                                 gate_learning_starts=20, policy_kwargs=dict(net_arch=[16]))
     model.learn(150, callback=ResumableCheckpointCallback(100, str(callback_run)))
     saved = HRL2E.load(callback_run / "rl_model_100_steps.zip")
     saved.load_replay_buffer(callback_run / "replay_buffer.npz")
