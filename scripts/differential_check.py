@@ -52,7 +52,7 @@ import sb3_hrl2e.common.correction as our_correction
 import sb3_hrl2e.hrl2e.policies as our_policies
 from sb3_hrl2e.common.buffers import GateSamples, HighLevelSamples
 from sb3_hrl2e.common.goals import goal_transition, intrinsic_reward, projected_displacement
-from sb3_hrl2e.zoo import build_model, config_path, entry_for, load_config
+from sb3_hrl2e.zoo.register import build_model, config_path, entry_for, load_config
 
 ENV_ID = "hrl2e/AntMazeHRL2E-v0"
 FINDING = 1e-5  # a relative difference above this is a finding (issue 39)

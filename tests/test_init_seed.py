@@ -6,7 +6,7 @@ import pytest
 import torch as th
 
 from sb3_hrl2e import HAC, HIRO, HRL2E
-from sb3_hrl2e.zoo import check_hyperparams
+from sb3_hrl2e.zoo.register import check_hyperparams
 from tests.toy_env import PointEnv
 
 SMALL = dict(policy_kwargs=dict(net_arch=[16, 16]), learning_starts=40, gate_learning_starts=30, batch_size=16, buffer_size=1000, c=5)
