@@ -10,7 +10,7 @@ return and closest distance are the episode means under the ``hrl2e`` protocol; 
 a protocol was not evaluated), its evaluations, ``<algo>_seed<N>_evaluations.npz`` and
 ``<algo>_seed<N>_evaluations_authors-replan.npz``, and its training episodes from the run's SB3
 Monitor file, ``<algo>_seed<N>_episodes.csv`` with ``episode,end_step,return,length,success``
-(all joined across ``-i`` continuations, :mod:`sb3_hrl2e.runs`). Results of other code collected by
+(all joined across ``-i`` continuations, :mod:`sb3_hrl2e.zoo.runs`). Results of other code collected by
 hand (``authors-code_seed<N>.csv``: ``step,success_authors_replan``, their ``evaluate()``) are drawn
 too. Runs of the earlier preset (code 6326ba2) are filed as ``<algo>-earlier_seed<N>...``: they are
 drawn and tabulated per seed, labelled, and left out of every figure and number over seeds.
@@ -19,21 +19,22 @@ Redrawing, x = steps after the random warm-up (the paper's axis; the warm-up is 
 ``learning_starts``):
 
 - ``fig3a_success.png``/``.svg``: Fig. 3(a) over seeds, one panel per protocol, per algorithm the
-  mean success rate with its 95 % bootstrap band (:func:`sb3_hrl2e.metrics.mean_band`, over the
+  mean success rate with its 95 % bootstrap band (:func:`sb3_hrl2e.zoo.metrics.mean_band`, over the
   evaluations every seed reached), and the paper's points;
 - ``fig3a_seeds.png``/``.svg``: the same panels with one line per seed;
 - ``fig3c_return.png``/``.svg``: Fig. 3(c), the training episode return against episodes, per
   algorithm the mean over seeds with its 95 % band (over the episodes every seed reached;
   ``--smooth`` averages each run over a window of episodes first);
 - ``comparison.csv`` / ``comparison.md``: every (algo, seed, protocol) at the paper's points (the
-  markdown table of ``docs/results/fig3/README.md``);
+  markdown table of ``docs/results/fig3/rounds.md``);
 - ``statistics.csv`` / ``statistics.md``: per algorithm and protocol at its paper's points, over the
   seeds that reached the point: mean and IQM with 95 % bootstrap CIs, and P(HRL2E > algorithm)
-  with its CI (Agarwal et al., NeurIPS 2021; :mod:`sb3_hrl2e.metrics`);
+  with its CI (Agarwal et al., NeurIPS 2021; :mod:`sb3_hrl2e.zoo.metrics`);
 - ``first_success.csv`` / ``first_success.md``: per run and protocol, the first evaluation with a
   positive success rate (the paper's headline metric), or none up to its last evaluation;
-- ``README.md``, where ``--out`` has one: its copies of the three markdown tables are replaced by the
-  new ones (each found by the start of its header line; the text around them is left as it is).
+- ``README.md`` and ``rounds.md`` (the results page and its round log), where ``--out`` has them:
+  their copies of the three markdown tables are replaced by the new ones (each found by the start
+  of its header line; the text around them is left as it is).
 """
 
 from __future__ import annotations
@@ -48,9 +49,9 @@ from typing import Optional
 import numpy as np
 
 import envs
-from sb3_hrl2e import zoo
-from sb3_hrl2e.runs import TrainingEpisodes, evaluation_history, final_runs, seed_of, training_episodes
-from sb3_hrl2e.metrics import first_success, improvement_estimate, iqm_estimate, mean_estimate
+from sb3_hrl2e.zoo import register
+from sb3_hrl2e.zoo.runs import TrainingEpisodes, evaluation_history, final_runs, seed_of, training_episodes
+from sb3_hrl2e.zoo.metrics import first_success, improvement_estimate, iqm_estimate, mean_estimate
 
 # The HRL2E paper's Fig. 3(a) (AntMaze success rate, mean of 5 seeds), read off by eye from the
 # authors' published figure (github qin-you/HRL2E, readme_data/results.png); x = steps after the
@@ -72,8 +73,10 @@ ROWS = ({algo: (algo.upper(), algo) for algo in PAPER_FIG3A} | {AUTHORS_CODE: ("
         | {f"{algo}{EARLIER}": (f"{algo.upper()}, earlier preset", algo) for algo in ("hrl2e", "hiro")})
 COLOURS = {"hrl2e": "tab:red", "hiro": "tab:blue", "hac": "tab:purple", AUTHORS_CODE: "tab:green"}
 EPISODE_COLUMNS = ("episode", "end_step", "return", "length", "success")
-#: the tables README.md shows: the file each is redrawn in, and the start of its header line
-README_TABLES = {
+#: the pages of ``--out`` that show the tables: the results page and its round log
+PAGES = ("README.md", "rounds.md")
+#: the tables the pages show: the file each is redrawn in, and the start of its header line
+PAGE_TABLES = {
     "statistics.md": "| algo | protocol | steps after the warm-up |",
     "first_success.md": "| algo | protocol | seed ",
     "comparison.md": "| algo | steps after the warm-up | env steps |",
@@ -253,7 +256,7 @@ def plot_seeds(found: dict, warmup: int, env_id: str, out: Path):
 def plot_means(found: dict, warmup: int, env_id: str, out: Path):
     """``fig3a_success``: per algorithm and protocol the mean over seeds with its 95 % bootstrap
     band, and the paper's points. Returns the figure."""
-    from sb3_hrl2e.plots import draw_mean
+    from sb3_hrl2e.zoo.plots import draw_mean
 
     fig, (axes,) = _figure(len(PROTOCOLS))
     means = over_seeds(found, warmup)
@@ -273,7 +276,7 @@ def plot_returns(returns: dict[tuple[str, int], np.ndarray], env_id: str, out: P
     """``fig3c_return``: Fig. 3(c), per algorithm the mean training episode return over seeds
     against episodes (over the episodes every seed reached), with its 95 % bootstrap band; each run
     first averaged over ``smooth`` episodes (a trailing window; 1: as recorded). Returns the figure."""
-    from sb3_hrl2e.plots import draw_mean
+    from sb3_hrl2e.zoo.plots import draw_mean
 
     if smooth < 1:
         raise ValueError(f"--smooth must be a number of episodes >= 1, got {smooth}")
@@ -437,25 +440,29 @@ def first_success_table(found: dict, warmup: int, out: Path) -> None:
     print(f"wrote {out}/first_success.csv and first_success.md")
 
 
-def refresh_readme(out: Path) -> None:
-    """Replace each of :data:`README_TABLES` in ``out/README.md`` (the lines from its header to the
-    next line that is not a table row) by the file just redrawn; a README without one of them is
-    told on stdout and otherwise kept."""
-    readme = out / "README.md"
-    if not readme.is_file():
+def refresh_pages(out: Path) -> None:
+    """Replace each of :data:`PAGE_TABLES` in the :data:`PAGES` of ``out`` that show it (the lines
+    from its header to the next line that is not a table row) by the file just redrawn; a table
+    that no page shows is told on stdout, and the pages are otherwise kept."""
+    pages = {name: (out / name).read_text().splitlines() for name in PAGES if (out / name).is_file()}
+    if not pages:
         return
-    lines = readme.read_text().splitlines()
-    for name, header in README_TABLES.items():
-        start = next((i for i, line in enumerate(lines) if line.startswith(header)), None)
-        if start is None:
-            print(f"{readme} has no table starting {header!r}: {name} not copied in")
-            continue
-        end = start
-        while end < len(lines) and lines[end].startswith("|"):
-            end += 1
-        lines[start:end] = (out / name).read_text().splitlines()
-    readme.write_text("\n".join(lines) + "\n")
-    print(f"refreshed the tables of {readme}")
+    for table, header in PAGE_TABLES.items():
+        shown = False
+        for lines in pages.values():
+            start = next((i for i, line in enumerate(lines) if line.startswith(header)), None)
+            if start is None:
+                continue
+            end = start
+            while end < len(lines) and lines[end].startswith("|"):
+                end += 1
+            lines[start:end] = (out / table).read_text().splitlines()
+            shown = True
+        if not shown:
+            print(f"no page of {out} ({', '.join(pages)}) has a table starting {header!r}: {table} not copied in")
+    for name, lines in pages.items():
+        (out / name).write_text("\n".join(lines) + "\n")
+    print(f"refreshed the tables of {', '.join(str(out / name) for name in pages)}")
 
 
 def main() -> None:
@@ -472,7 +479,7 @@ def main() -> None:
         for algo in args.algos:
             for run in final_runs(args.folder, algo, env_id):
                 collect(run, algo, args.out)
-    warmup = int(zoo.entry_for(zoo.load_config(zoo.config_path("hrl2e")), env_id)["learning_starts"])
+    warmup = int(register.entry_for(register.load_config(register.config_path("hrl2e")), env_id)["learning_starts"])
     found = curves(args.out)
     plot_means(found, warmup, env_id, args.out)
     plot_seeds(found, warmup, env_id, args.out)
@@ -480,7 +487,7 @@ def main() -> None:
     table(found, warmup, args.out)
     statistics_table(found, warmup, args.out)
     first_success_table(found, warmup, args.out)
-    refresh_readme(args.out)
+    refresh_pages(args.out)
     returns = episodes(args.out)
     if returns:
         plot_returns(returns, env_id, args.out, args.smooth)

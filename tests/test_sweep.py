@@ -18,10 +18,11 @@ import yaml
 ray = pytest.importorskip("ray")
 from ray import tune  # noqa: E402
 
-from sb3_hrl2e import zoo  # noqa: E402
-from sb3_hrl2e.cli import main as cli_main  # noqa: E402
-from sb3_hrl2e.plots import plot_success  # noqa: E402
-from sb3_hrl2e.sweep import sweep  # noqa: E402
+from sb3_hrl2e.zoo import register  # noqa: E402
+from sb3_hrl2e.zoo.cli import main as cli_main  # noqa: E402
+from sb3_hrl2e.zoo.plots import plot_success  # noqa: E402
+from sb3_hrl2e.zoo.sweep import check_trials, sweep  # noqa: E402
+from sb3_hrl2e.zoo.sweep.grid import make_config  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 ENV = "PointMaze_UMaze-v3"
@@ -50,7 +51,7 @@ def _run_dir(folder, algo, seed):
 
 def _final_model(run):
     algo = run.parent.name
-    model = zoo.ALGORITHMS[algo].load(run / f"{ENV}.zip")
+    model = register.ALGORITHMS[algo].load(run / f"{ENV}.zip")
     model.load_replay_buffer(run / "replay_buffer.npz")
     return model
 
@@ -84,6 +85,15 @@ def test_bad_input_stops_with_one_error_line_before_ray_starts(argv, message, tm
     assert ray.is_initialized() == ray_was_up and not (tmp_path / "logs").exists()
 
 
+def test_the_grid_describes_the_cells_and_the_launcher_checks_their_arguments(tmp_path):
+    config = make_config(["hrl2e", "hiro"], [ENV], [0, 1], tmp_path / "logs", ["-params", "no_such_key:1"], 200)
+    assert (config["algo"], config["env"], config["seed"]) == (["hrl2e", "hiro"], [ENV], [0, 1])
+    with pytest.raises(ValueError, match="^Unknown hyperparameter 'no_such_key' in -params for hrl2e"):
+        check_trials(config)
+    check_trials(make_config(["hrl2e", "hiro"], [ENV], [0, 1], tmp_path / "logs", ["-params", "batch_size:16"], 200))
+    assert not (tmp_path / "logs").exists()
+
+
 def test_sb3_hrl2e_sweep_is_the_same_command(tmp_path):
     with pytest.raises(SystemExit, match=r"^error: --envs: give at least one value$"):
         cli_main(["sweep", "--envs", "-f", str(tmp_path)])
@@ -96,7 +106,7 @@ def test_without_ray_the_sweep_says_how_to_install_it(monkeypatch, tmp_path):
 
 
 def test_the_command_prints_only_the_error_line(tmp_path):
-    done = subprocess.run([sys.executable, "-m", "sb3_hrl2e.sweep", "--seeds", "-f", str(tmp_path)],
+    done = subprocess.run([sys.executable, "-m", "sb3_hrl2e.zoo.sweep", "--seeds", "-f", str(tmp_path)],
                           capture_output=True, text=True, timeout=120)
     assert done.returncode == 1 and done.stderr.strip().splitlines()[-1] == "error: --seeds: give at least one value"
 

@@ -1,10 +1,10 @@
 """The HRL2E paper's Fig. 3 from rl-zoo logs: success rate vs environment steps, one line per algorithm.
 
-Each run (one seed) of :func:`sb3_hrl2e.runs.success_curves` becomes a curve of the per-evaluation
+Each run (one seed) of :func:`sb3_hrl2e.zoo.runs.success_curves` becomes a curve of the per-evaluation
 success rate; runs are cut to the shortest one and drawn as their mean with a band: +-1 std, or
 with ``ci`` the 95 % bootstrap confidence interval of the mean at each evaluation
-(:func:`sb3_hrl2e.metrics.mean_band`). ``protocol`` picks which evaluations are drawn and
-``after_warmup`` the x-axis, as :mod:`sb3_hrl2e.runs` reads them.
+(:func:`sb3_hrl2e.zoo.metrics.mean_band`). ``protocol`` picks which evaluations are drawn and
+``after_warmup`` the x-axis, as :mod:`sb3_hrl2e.zoo.runs` reads them.
 """
 
 from __future__ import annotations
@@ -15,17 +15,36 @@ from typing import Any, Optional, Sequence
 
 import numpy as np
 
-from sb3_hrl2e.runs import X_AXIS, load_success_curves
-from sb3_hrl2e.metrics import mean_band
+from sb3_hrl2e.zoo.runs import X_AXIS, load_success_curves
+from sb3_hrl2e.zoo.metrics import mean_band
 
 #: what the band around a mean shows, by ``ci``
 BAND = {False: "mean +- 1 std", True: "mean, 95% bootstrap CI"}
 
 
+def format_steps(steps: float, position: Optional[int] = None) -> str:
+    """A step count as an axis reads it: ``950``, ``100k``, ``12.5k``, ``1.5M`` (the function of a
+    matplotlib ``FuncFormatter``, which passes the tick's ``position`` too)."""
+    for scale, suffix in ((1e6, "M"), (1e3, "k")):
+        if abs(steps) >= scale:
+            return f"{steps / scale:g}{suffix}"
+    return f"{steps + 0.0:g}"  # + 0.0: no "-0"
+
+
+def step_axis(axis: Any) -> None:
+    """Label a matplotlib axis of steps with :func:`format_steps` and let matplotlib choose how many
+    ticks fit its length (``MaxNLocator(nbins="auto")``), so that labels such as ``100000`` and
+    ``120000`` do not run together."""
+    from matplotlib.ticker import FuncFormatter, MaxNLocator
+
+    axis.set_major_locator(MaxNLocator(nbins="auto", steps=[1, 2, 2.5, 5, 10]))
+    axis.set_major_formatter(FuncFormatter(format_steps))
+
+
 def draw_mean(ax: Any, x: np.ndarray, curves: np.ndarray, label: str, ci: bool = False,
               limits: Optional[tuple[float, float]] = None, **line: Any) -> Any:
     """Draw the mean of ``curves`` (n_runs, E) against ``x`` (E,) on ``ax`` with a band: +-1 std,
-    or with ``ci`` the 95 % bootstrap interval of the mean (:func:`~sb3_hrl2e.metrics.mean_band`),
+    or with ``ci`` the 95 % bootstrap interval of the mean (:func:`~sb3_hrl2e.zoo.metrics.mean_band`),
     clipped to ``limits``; ``line``: matplotlib arguments of the mean's line. Returns the line."""
     if ci:
         mean, low, high = mean_band(curves)
@@ -78,6 +97,7 @@ def plot_success(
             f"-f {folder} --eval-freq 5000 --eval-episodes 2` (an evaluation every 5000 steps)"
         )
     ax.set_xlabel(X_AXIS[after_warmup])
+    step_axis(ax.xaxis)
     ax.set_ylabel("success rate" + (f" ({protocol!r} protocol)" if protocol else ""))
     ax.set_ylim(-0.02, 1.02)
     ax.set_title(title or env_id)

@@ -38,18 +38,19 @@ def _check_list(name: str, values: Sequence[Any]) -> None:
 def make_config(algos: Sequence[str], envs: Sequence[str], seeds: Sequence[int], folder: str | os.PathLike,
                 zoo_args: Sequence[str], checkpoint_freq: int) -> dict[str, Any]:
     """The trials' config, with the lists of algorithms, env ids and seeds under :data:`GRID_KEYS`
-    (Tune's ``grid_search`` makes a trial of each combination; :func:`trial_argv` reads one).
+    (Tune's ``grid_search`` makes a trial of each combination; :func:`trial_argv` reads one). The
+    zoo arguments are checked by the launcher, on each cell's :func:`trial_argv`, where the sweep
+    starts (:func:`sb3_hrl2e.zoo.sweep.check_trials`), not here: the grid only describes the cells.
 
     Raises ``ValueError`` (naming the accepted values) for an unknown algorithm or env, an empty or
-    repeated list, a non-positive ``checkpoint_freq``, a zoo option the sweep sets itself, or a
-    ``-params`` key an algorithm does not take.
+    repeated list, a non-positive ``checkpoint_freq`` or a zoo option the sweep sets itself.
     """
     import envs as our_envs
-    from sb3_hrl2e import train, zoo
+    from sb3_hrl2e.zoo import register
 
     _check_list("--algos", algos)
     for algo in algos:
-        zoo.check_algo(algo)
+        register.check_algo(algo)
     env_ids = [our_envs.resolve_env_id(env) for env in envs]
     _check_list("--envs", env_ids)
     _check_list("--seeds", seeds)
@@ -67,9 +68,6 @@ def make_config(algos: Sequence[str], envs: Sequence[str], seeds: Sequence[int],
         "seeds": list(seeds),
         "first_run_id": 1 + max(_latest_run_id(folder, algo, env_id) for algo in algos for env_id in env_ids),
     }
-    for algo in algos:
-        for env_id in env_ids:
-            train.zoo_argv(trial_argv({**config, "algo": algo, "env": env_id, "seed": seeds[0]}))
     return {**config, "algo": list(algos), "env": env_ids, "seed": list(seeds)}
 
 
@@ -90,7 +88,7 @@ def run_dir(config: dict[str, Any]) -> Path:
 
 
 def trial_argv(config: dict[str, Any]) -> list[str]:
-    """``sb3_hrl2e.train`` arguments of the cell in ``config`` (the zoo options given to the sweep last)."""
+    """``sb3_hrl2e.zoo.train`` arguments of the cell in ``config`` (the zoo options given to the sweep last)."""
     return ["--algo", config["algo"], "--env", config["env"], "--seed", str(config["seed"]), "-f", config["folder"],
             *config["zoo_args"]]
 
