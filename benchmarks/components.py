@@ -12,6 +12,9 @@ Run: ``python benchmarks/components.py [--iters 100] [--repeats 5] [--threads 1 
     ``off_policy_correction`` (one actor forward over B x 10 x c inputs) against
     ``naive_correction``: for each of the B samples, a loop over its candidates, one actor forward
     over the c steps each. Goal: >= 1.4x faster at 1 thread, >= 2x at 2.
+(c) The cost of the authors' member order: ``_train_low_level`` with ``ensemble_update="sequential"``
+    against ``"simultaneous"``, both with ``policy_delay=1`` (the paper preset's; the order only
+    matters on updates that soft-update the targets). No goal: it prints what the option costs.
 
 Timings alternate vectorized and naive ``--repeats`` times; each reported time is the median per
 call. Before timing, both pairs are checked to compute the same thing (see ``check_*``).
@@ -131,10 +134,11 @@ class NaiveEnsemble:
         return total
 
 
-def filled_model(n: int = 20_000, seed: int = 0) -> HRL2E:
-    """An HRL2E (K = 3, 300-300, batch 100) on AntMaze whose low-level buffer holds ``n`` random transitions."""
+def filled_model(n: int = 20_000, seed: int = 0, **kwargs) -> HRL2E:
+    """An HRL2E (K = 3, 300-300, batch 100, ``kwargs`` on top) on AntMaze whose low-level buffer
+    holds ``n`` random transitions."""
     model = HRL2E(make_goal_conditioned_env("AntMaze"), n_low_level_policies=K, batch_size=BATCH,
-                  policy_kwargs=dict(net_arch=NET_ARCH), buffer_size=n, seed=seed, device="cpu")
+                  policy_kwargs=dict(net_arch=NET_ARCH), buffer_size=n, seed=seed, device="cpu", **kwargs)
     buffer, rng = model.replay_buffer, np.random.default_rng(seed)
     buffer.observations[:] = rng.normal(size=buffer.observations.shape)
     buffer.next_observations[:] = rng.normal(size=buffer.next_observations.shape)
@@ -249,6 +253,7 @@ def main() -> None:
 
     naive = NaiveEnsemble(model)
     inputs = correction_inputs(model)
+    orders = {update: vectorized_update(filled_model(policy_delay=1, ensemble_update=update)) for update in ("simultaneous", "sequential")}
 
     def batched_corr():
         with th.no_grad():
@@ -270,6 +275,10 @@ def main() -> None:
             goal_text = "" if goal is None else f">={goal:.1f}x"
             print(f"{threads:>7} {name:<16} {times['vectorized'] * 1e3:>8.2f} ms {times['naive'] * 1e3:>7.2f} ms "
                   f"{ratio:>8.2f}x {goal_text:>7} {verdict}", flush=True)
+        order = median_times(orders, args.iters, args.repeats)
+        print(f"{threads:>7} {'member order':<16} {order['simultaneous'] * 1e3:>8.2f} ms {order['sequential'] * 1e3:>7.2f} ms "
+              f"{order['sequential'] / order['simultaneous']:>8.2f}x the cost of the simultaneous update (sequential: the authors' order)",
+              flush=True)
         print(f"{'':>7} 1-min load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs", flush=True)
 
 
