@@ -53,6 +53,8 @@ hrl2e/AntMazeHRL2E-v0: &authors
   critic_input_units: env             # CriticLow / CriticHigh see raw actions (+-30) and goals (+-10)
   target_noise_draw: per_batch        # one smoothing-noise vector per mini-batch
   gate_score_label: dcos              # gate_score_cal: displacement projected on the goal (commit ce1e716)
+  # not set: ensemble_update (their en_update's member-by-member order is `sequential`; the preset
+  # keeps Eq. 12's `simultaneous`, as the five-seed Fig. 3 grid was trained, docs/algorithm.md)
 
 # HIRO's AntPush (target (0, 19), 1000-step episodes) with the authors' protocol (train_param_hiro.csv row 1)
 hrl2e/AntPush-v0:
