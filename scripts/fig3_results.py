@@ -137,6 +137,15 @@ def _cell(value: Optional[float], digits: Optional[int] = None) -> str:
     return str(round(float(value), digits) if digits is not None else float(value))
 
 
+def check_evaluation_steps(name: str, steps: np.ndarray, every: int = 10_000) -> None:
+    """Raise ``ValueError`` naming the file and the step unless its evaluations follow one another
+    every ``every`` steps: a run continued from a checkpoint must neither miss nor repeat one."""
+    for before, after in zip(steps[:-1], steps[1:]):
+        if after != before + every:
+            what = f"{after} repeated" if after <= before else f"{before + every} missing (next: {after})"
+            raise ValueError(f"{name}: evaluations must come every {every} steps; {what}")
+
+
 def curves(out: Path) -> dict[tuple[str, int], dict[str, tuple[np.ndarray, np.ndarray]]]:
     """(algo, seed) -> protocol -> (environment steps, success rate), from the CSVs under ``out``."""
     found = {}
@@ -152,6 +161,8 @@ def curves(out: Path) -> dict[tuple[str, int], dict[str, tuple[np.ndarray, np.nd
             points = [(int(r["step"]), float(r[column])) for r in rows if r.get(column)]
             if points:
                 steps, rates = map(np.array, zip(*points))
+                if match.group(1) == AUTHORS_CODE:  # continued across stretches (run_authors.py --resume)
+                    check_evaluation_steps(path.name, steps)
                 per_protocol[protocol] = (steps, rates)
         found[(match.group(1), int(match.group(2)))] = per_protocol
     return found

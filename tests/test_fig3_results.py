@@ -69,7 +69,9 @@ def test_table_marks_an_algorithm_without_that_seed(tmp_path):
 def test_table_gives_the_authors_code_rows_of_its_own_at_hrl2es_points(tmp_path):
     fig3 = _script()
     _write(tmp_path / "hrl2e_seed1.csv", [(240_000, 0.2, 0.1, -1.0, 2.0)])
-    (tmp_path / "authors-code_seed1.csv").write_text("step,success_authors_replan\n240000,0.35\n310000,0.6\n")
+    rates = {240_000: 0.35, 310_000: 0.6}
+    rows = [f"{step},{rates.get(step, 0.5)}" for step in range(240_000, 310_001, 10_000)]
+    (tmp_path / "authors-code_seed1.csv").write_text("step,success_authors_replan\n" + "\n".join(rows) + "\n")
     found = fig3.curves(tmp_path)
     assert set(found[("authors-code", 1)]) == {"authors-replan"}
     fig3.table(found, WARMUP, tmp_path)
@@ -80,6 +82,18 @@ def test_table_gives_the_authors_code_rows_of_its_own_at_hrl2es_points(tmp_path)
     assert "| HRL2E, the authors' code | 140k | 240k | 0.15 | - | 0.35 |" in lines
     assert "| HRL2E, the authors' code | 210k | 310k | 0.51 | - | 0.60 |" in lines
     assert "| HRL2E, the authors' code | 280k | 380k | 0.81 | - | not reached |" in lines
+
+
+@pytest.mark.parametrize("steps, message", [
+    ((110_000, 120_000, 120_000, 130_000), "120000 repeated"),
+    ((110_000, 120_000, 140_000), "130000 missing \\(next: 140000\\)"),
+])
+def test_an_authors_code_run_continued_across_stretches_misses_and_repeats_no_evaluation(tmp_path, steps, message):
+    fig3 = _script()
+    rows = "".join(f"{step},0.0\n" for step in steps)
+    (tmp_path / "authors-code_seed0.csv").write_text("step,success_authors_replan\n" + rows)
+    with pytest.raises(ValueError, match=f"authors-code_seed0.csv: evaluations must come every 10000 steps; {message}"):
+        fig3.curves(tmp_path)
 
 
 def test_statistics_over_seeds_at_the_papers_points(tmp_path):
