@@ -34,11 +34,15 @@ def test_an_experiment_page_is_short_and_links_its_round_log(experiment):
     assert "```bash\nsb3-hrl2e train " in text or "```bash\n# " in text, f"{experiment}: no commands"
 
 
-def test_the_fig3_page_has_its_place_for_whose_gap_it_is_near_the_top():
+def test_the_fig3_page_says_whose_gap_it_is_in_three_lines_at_the_top():
+    """Issues 39 and 40: the verdict (or where each test of it stands) in three lines, first on the page."""
     text = (RESULTS / "fig3" / "README.md").read_text()
     assert headings(text)[0] == "Whose gap is it"
     section = text.split("## Whose gap is it\n", 1)[1].split("\n## ", 1)[0]
-    assert section.strip() == "Pending: issues 39 (crossing runs, differential check) and 40 (the authors' loop, three seeds)."
+    lines = section.strip().splitlines()
+    assert len(lines) == 3 and all(line.startswith("- **") for line in lines), section
+    for link in ("../differential/README.md", "#the-start-or-the-run", "#the-authors-loop-on-our-env"):
+        assert link in section
 
 
 def test_the_fig3_runs_table_has_one_line_per_run():
