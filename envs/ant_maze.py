@@ -11,6 +11,8 @@ and the HRL2E authors' copy (github qin-you/HRL2E at 8bc8424, ``environments/``)
   and AntFall blocks are not observed;
 - reward: ``-||p - target||`` with p the torso's first ``len(target)`` coordinates, (x, y) or, on
   AntFall, (x, y, z); success: that distance <= 5;
+- the block (AntPush, AntFall) is in ``info`` only, not in the observation: where it is from its
+  start and whether it has left its cell, so that an evaluation can tell whether the ant pushed it;
 - reset: qpos += U(-0.1, 0.1), qvel += 0.1 N(0, 1) on the ant's joints only.
 """
 
@@ -32,8 +34,11 @@ from envs.layouts import (
     ANT_MAZE_TARGET,
     ANT_PUSH_MAP,
     ANT_PUSH_TARGET,
+    BLOCK,
     CELL_SIZE,
+    FALLING_BLOCK,
     cell_xy,
+    cells_of,
 )
 from envs.model import ANT_XML, build_ant_maze_spec
 
@@ -41,6 +46,9 @@ ANT_NQ = 15
 ANT_NV = 14
 SUCCESS_DISTANCE = 5.0
 TIME_SCALE = 0.001
+#: the axes of ``info["block_displacement"]``, in order; a block's slide joint ``block_{i}_{j}_<axis>``
+#: moves it along one of them (:func:`envs.model.build_ant_maze_spec`)
+BLOCK_AXES = ("x", "y", "z")
 
 
 class AntMazeEnv(MujocoEnv, utils.EzPickle):
@@ -48,7 +56,12 @@ class AntMazeEnv(MujocoEnv, utils.EzPickle):
 
     Observation ``Box(30,)`` float64 (see module docstring), action ``Box(-30, 30, (8,))``.
     ``info`` holds ``is_success`` (distance <= 5), ``distance``, ``x_position``, ``y_position``,
-    ``z_position`` (the torso's).
+    ``z_position`` (the torso's), and on a task with a movable block (AntPush, AntFall)
+    ``block_displacement`` (3,), the block centre's (x, y, z) from where it starts, and
+    ``block_left_cell``, whether that centre has left the block's starting cell (more than half a
+    cell from its start in x or y).
+
+    ``block_start`` is the block centre's (x, y, z) at rest in its cell, None without a block.
 
     Class attributes read by the two-level agents: ``goal_indices``, the torso coordinates of the
     goal space in the observation (f(s)), and ``subgoal_bound``, the half-width of the relative
@@ -98,10 +111,44 @@ class AntMazeEnv(MujocoEnv, utils.EzPickle):
             height=height,
             default_camera_config=self._camera_config(),
         )
+        self.block_start, self._block_joints = self._find_block()
 
     def cell_xy(self, i: int, j: int) -> np.ndarray:
         """Centre (x, y), shape (2,), of maze cell (row ``i``, col ``j``)."""
         return cell_xy(self.maze_map, i, j, self.cell_size)
+
+    def _find_block(self) -> tuple[np.ndarray | None, list[tuple[int, int]]]:
+        """The movable block's start (x, y, z) and, per slide joint, (its axis in :data:`BLOCK_AXES`,
+        its qpos address); ``(None, [])`` on a maze without a block.
+
+        :raises ValueError: when the maze has more than one block (``info`` describes one)
+        """
+        cells = cells_of(self.maze_map, BLOCK) + cells_of(self.maze_map, FALLING_BLOCK)
+        if not cells:
+            return None, []
+        if len(cells) > 1:
+            raise ValueError(f"{type(self).__name__}: info['block_displacement'] describes one block; "
+                             f"the maze has {len(cells)}, at {cells}")
+        name = "block_{}_{}".format(*cells[0])
+        joints = []
+        for axis, axis_name in enumerate(BLOCK_AXES):
+            joint = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_JOINT, f"{name}_{axis_name}")
+            if joint >= 0:
+                joints.append((axis, int(self.model.jnt_qposadr[joint])))
+        return np.array(self.model.body(name).pos, dtype=np.float64), joints
+
+    def block_displacement(self) -> np.ndarray:
+        """The block centre's (x, y, z) from its start, shape (3,): its slide joints' positions, 0
+        along an axis it does not slide in.
+
+        :raises ValueError: on a task without a block
+        """
+        if self.block_start is None:
+            raise ValueError(f"{type(self).__name__} has no movable block")
+        displacement = np.zeros(len(BLOCK_AXES))
+        for axis, address in self._block_joints:
+            displacement[axis] = self.data.qpos[address]
+        return displacement
 
     def _camera_config(self) -> dict:
         """A top-down free camera looking at the centre of the maze."""
@@ -154,16 +201,21 @@ class AntMazeEnv(MujocoEnv, utils.EzPickle):
 
     def _get_info(self) -> dict:
         """Torso position, distance to the target over the target's coordinates and ``is_success``
-        (distance <= 5)."""
+        (distance <= 5); with a block, its displacement and whether it left its cell."""
         x, y, z = self.data.qpos[:3]
         distance = float(np.linalg.norm(self.data.qpos[: self.target.size] - self.target))
-        return {
+        info = {
             "is_success": distance <= SUCCESS_DISTANCE,
             "distance": distance,
             "x_position": float(x),
             "y_position": float(y),
             "z_position": float(z),
         }
+        if self.block_start is not None:
+            displacement = self.block_displacement()
+            info["block_displacement"] = displacement
+            info["block_left_cell"] = bool(np.abs(displacement[:2]).max() > self.cell_size / 2)
+        return info
 
 
 class AntMazeHRL2EEnv(AntMazeEnv):
@@ -192,7 +244,8 @@ class AntPushEnv(AntMazeEnv):
 
     The block (a full cell, mass 0.0002, resting on the floor) slides in x and y, collides with
     the ant, the walls and the floor, and is not observed; the ant keeps qpos[:15] / qvel[:14].
-    Same spaces, reward and info as :class:`AntMazeEnv`.
+    Same spaces and reward as :class:`AntMazeEnv`; its ``info`` has the block's (``block_displacement``,
+    ``block_left_cell``).
     """
 
     MAZE_MAP = ANT_PUSH_MAP
@@ -213,7 +266,8 @@ class AntFallEnv(AntMazeEnv):
     ``dense_reward`` and ``success_judge`` on ``state[:goal_dim]``, lines 276-295), so an ant in the
     chasm below the target is ~4 away in z alone. The block is not observed (``observe_blocks``
     False, ``create_maze_env.py``); 1000-step episodes (``train_param_hiro.csv`` row 2).
-    Same spaces and info as :class:`AntMazeEnv`.
+    Same spaces and info as :class:`AntMazeEnv`, the block's included (``block_displacement`` in
+    y and z).
     """
 
     MAZE_MAP = ANT_FALL_MAP

@@ -7,7 +7,9 @@ the figures and the tables against the paper from every run collected so far.
 Collecting (``-f``): per run ``<algo>_seed<N>.csv`` with ``step,success_hrl2e,success_authors_replan,
 mean_return,closest_distance`` (step = environment steps since the start, random phase included;
 return and closest distance are the episode means under the ``hrl2e`` protocol; an empty cell where
-a protocol was not evaluated), its evaluations, ``<algo>_seed<N>_evaluations.npz`` and
+a protocol was not evaluated) and, on a task with a movable block (AntPush), ``block_distance,
+block_moved_share`` (under ``hrl2e``: the block's mean distance from its start at the episodes' end,
+the share of episodes in which it left its cell), its evaluations, ``<algo>_seed<N>_evaluations.npz`` and
 ``<algo>_seed<N>_evaluations_authors-replan.npz``, and its training episodes from the run's SB3
 Monitor file, ``<algo>_seed<N>_episodes.csv`` with ``episode,end_step,return,length,success``
 (all joined across ``-i`` continuations, :mod:`sb3_hrl2e.zoo.runs`). Results of other code collected by
@@ -73,6 +75,11 @@ ROWS = ({algo: (algo.upper(), algo) for algo in PAPER_FIG3A} | {AUTHORS_CODE: ("
         | {f"{algo}{EARLIER}": (f"{algo.upper()}, earlier preset", algo) for algo in ("hrl2e", "hiro")})
 COLOURS = {"hrl2e": "tab:red", "hiro": "tab:blue", "hac": "tab:purple", AUTHORS_CODE: "tab:green"}
 EPISODE_COLUMNS = ("episode", "end_step", "return", "length", "success")
+#: the columns of a run's ``<algo>_seed<N>.csv``
+CSV_COLUMNS = ("step", "success_hrl2e", "success_authors_replan", "mean_return", "closest_distance")
+#: its further columns on a task with a movable block (AntPush): the mean over the episodes of the
+#: block's distance from its start at the episode's end, and the share of episodes it left its cell in
+BLOCK_COLUMNS = ("block_distance", "block_moved_share")
 #: the pages of ``--out`` that show the tables: the results page and its round log
 PAGES = ("README.md", "rounds.md")
 #: the tables the pages show: the file each is redrawn in, and the start of its header line
@@ -108,16 +115,22 @@ def collect(run: Path, algo: str, out: Path) -> str:
 
 
 def write_csv(path: Path, histories: dict[str, dict[str, np.ndarray]]) -> None:
+    """``<name>.csv``: a row per evaluation under the ``hrl2e`` protocol (:data:`CSV_COLUMNS`), on a
+    task with a movable block also :data:`BLOCK_COLUMNS`."""
     main = histories["hrl2e"]
     replan = histories.get("authors-replan")
     replan_at = {} if replan is None else dict(zip(replan["timesteps"].tolist(), replan["successes"].mean(axis=1)))
+    block = "block_distances" in main
     with open(path, "w", newline="") as f:
         writer = csv.writer(f)
-        writer.writerow(["step", "success_hrl2e", "success_authors_replan", "mean_return", "closest_distance"])
+        writer.writerow(CSV_COLUMNS + (BLOCK_COLUMNS if block else ()))
         for i, step in enumerate(main["timesteps"].tolist()):
             closest = main["closest_distances"][i].mean() if "closest_distances" in main else None
-            writer.writerow([int(step), float(main["successes"][i].mean()), _cell(replan_at.get(step)),
-                             round(float(main["results"][i].mean()), 1), _cell(closest, 2)])
+            row = [int(step), float(main["successes"][i].mean()), _cell(replan_at.get(step)),
+                   round(float(main["results"][i].mean()), 1), _cell(closest, 2)]
+            if block:
+                row += [_cell(main["block_distances"][i].mean(), 2), float(main["block_moved"][i].mean())]
+            writer.writerow(row)
 
 
 def write_episodes(path: Path, episodes: TrainingEpisodes) -> None:

@@ -291,6 +291,62 @@ def test_block_as_the_authors_built_it():
     assert geom.contype[0] == 1 and geom.conaffinity[0] == 1
 
 
+def _set_block(env, joints):
+    """Put the block's slide joints (x, y on AntPush; y, z on AntFall) at ``joints``, nothing else moved."""
+    unwrapped = env.unwrapped
+    qpos = unwrapped.data.qpos.copy()
+    qpos[15:] = joints
+    unwrapped.set_state(qpos, unwrapped.data.qvel.copy())
+
+
+def test_info_says_where_the_block_is_from_its_start_and_whether_it_left_its_cell():
+    env = make("AntPush")
+    _, info = env.reset(seed=0)
+    unwrapped = env.unwrapped
+    np.testing.assert_array_equal(unwrapped.block_start, [0.0, 8.0, 2.0])
+    np.testing.assert_array_equal(info["block_displacement"], [0.0, 0.0, 0.0])
+    assert info["block_left_cell"] is False
+    obs = unwrapped._get_obs()
+    _set_block(env, [8.0, 0.0])  # into the free cell (2, 3)
+    np.testing.assert_array_equal(unwrapped._get_obs(), obs)  # the block is not observed
+    _, _, _, _, info = env.step(ZERO_ACTION)
+    np.testing.assert_allclose(info["block_displacement"], [8.0, 0.0, 0.0], atol=0.05)
+    assert info["block_left_cell"] is True
+    mujoco.mj_kinematics(unwrapped.model, unwrapped.data)
+    np.testing.assert_allclose(unwrapped.data.xpos[_block(env)], unwrapped.block_start + unwrapped.block_displacement())
+    for joints, left in (([3.5, 0.0], False), ([4.5, 0.0], True), ([0.0, -3.5], False), ([-4.5, 0.0], True)):
+        env.reset(seed=0)
+        _set_block(env, joints)  # half a cell (4) is the cell's edge
+        assert env.step(ZERO_ACTION)[-1]["block_left_cell"] is left
+
+
+def test_antfall_info_has_its_block_in_y_and_z():
+    env = make("AntFall")
+    env.reset(seed=0)
+    np.testing.assert_array_equal(env.unwrapped.block_start, [8.0, 8.0, PLATFORM_HEIGHT + 2.0])
+    _set_block(env, [8.0, -3.0])  # over the chasm, on its way down
+    _, _, _, _, info = env.step(ZERO_ACTION)
+    assert info["block_displacement"][0] == 0.0 and info["block_displacement"][1] == pytest.approx(8.0, abs=0.05)
+    assert info["block_displacement"][2] < -3.0 and info["block_left_cell"] is True
+
+
+def test_a_task_without_a_block_has_no_block_in_its_info():
+    env = make("AntMaze")
+    _, info = env.reset(seed=0)
+    assert env.unwrapped.block_start is None
+    assert not any(key.startswith("block") for key in {**info, **env.step(ZERO_ACTION)[-1]})
+    with pytest.raises(ValueError, match="AntMazeEnv has no movable block"):
+        env.unwrapped.block_displacement()
+
+
+def test_a_maze_with_two_blocks_is_refused():
+    class TwoBlocks(envs.AntPushEnv):
+        MAZE_MAP = [[1, 1, 1, 1], [1, "r", "M", 1], [1, "M", 0, 1], [1, 1, 1, 1]]
+
+    with pytest.raises(ValueError, match=r"describes one block; the maze has 2, at \[\(1, 2\), \(2, 1\)\]"):
+        TwoBlocks()
+
+
 def _ray_distance(name, start_cell, direction):
     """Distance from the centre of ``start_cell`` (1 unit above the floor) to the first wall along
     ``direction`` (x, y), from ``mujoco.mj_ray`` against the static geoms only."""

@@ -6,7 +6,7 @@ import pytest
 import torch as th
 
 from sb3_hrl2e import HRL2E
-from sb3_hrl2e.common.evaluation import PROTOCOLS, evaluate_success, make_evaluation_env
+from sb3_hrl2e.common.evaluation import PROTOCOLS, evaluate_success, evaluate_success_batched, make_evaluation_env
 from tests.toy_env import PointEnv
 
 
@@ -107,8 +107,6 @@ def test_authors_replan_needs_an_hrl2e_policy():
 
 @pytest.mark.parametrize("protocol", ["hrl2e", "hiro", "authors-replan"])
 def test_batched_evaluation_plays_the_same_episodes_as_one_at_a_time(protocol):
-    from sb3_hrl2e.common.evaluation import evaluate_success_batched
-
     model = HRL2E(PointEnv(), n_low_level_policies=2, learning_starts=50, policy_kwargs=dict(net_arch=[16]), seed=0, device="cpu")
     model.learn(300)
     one = evaluate_success(model, PointEnv(target=(1.0, 0.0)), n_episodes=6, seed=3, protocol=protocol)
@@ -118,14 +116,57 @@ def test_batched_evaluation_plays_the_same_episodes_as_one_at_a_time(protocol):
     np.testing.assert_allclose(batched.closest_distances, one.closest_distances, rtol=1e-5)
 
 
+class Still:
+    """Zero torques for every episode of the batch: the ant stays near its start."""
+
+    def predict(self, obs, state=None, episode_start=None, deterministic=True):
+        return np.zeros((len(obs), 8), np.float32), state
+
+
 def test_closest_distance_is_the_minimum_over_the_episode_reset_included():
     env = make_evaluation_env("AntMaze", "hrl2e", max_episode_steps=5)
-
-    class Still:
-        def predict(self, obs, state=None, episode_start=None, deterministic=True):
-            return np.zeros((1, 8), np.float32), state
-
     result = evaluate_success(Still(), env, n_episodes=2, seed=0)
     assert len(result.closest_distances) == 2
     assert all(15.5 < d <= 16.2 for d in result.closest_distances)  # (0, 0) +- reset noise, target (0, 16)
     assert result.mean_closest_distance == pytest.approx(np.mean(result.closest_distances))
+
+
+class BlockPushedAtReset(gym.Wrapper):
+    """AntPush with its block's (x, y) joints set to ``joints`` right after each reset, as if pushed there."""
+
+    def __init__(self, env, joints):
+        super().__init__(env)
+        self.joints = joints
+
+    def reset(self, **kwargs):
+        obs, info = self.env.reset(**kwargs)
+        task = self.env.unwrapped
+        qpos = task.data.qpos.copy()
+        qpos[15:17] = self.joints
+        task.set_state(qpos, task.data.qvel.copy())
+        return obs, info
+
+
+def _antpush(joints=None):
+    env = make_evaluation_env("AntPush", "hrl2e", max_episode_steps=3)
+    return env if joints is None else BlockPushedAtReset(env, joints)
+
+
+def test_the_block_is_recorded_where_it_ends_and_whether_it_left_its_cell():
+    pushed = evaluate_success(Still(), _antpush((8.0, 0.0)), n_episodes=2)  # into the free cell (2, 3)
+    np.testing.assert_allclose(pushed.block_distances, [8.0, 8.0], atol=0.05)
+    assert pushed.block_moved == [True, True] and pushed.block_moved_share == 1.0
+    assert pushed.mean_block_distance == pytest.approx(8.0, abs=0.05)
+    still = evaluate_success(Still(), _antpush(), n_episodes=2)
+    # untouched, the block settles 0.02 off in x and y (the contact margins of the wall corners it touches)
+    np.testing.assert_allclose(still.block_distances, [0.0, 0.0], atol=0.05)
+    assert still.block_moved == [False, False] and still.block_moved_share == 0.0
+    batched = evaluate_success_batched(Still(), [_antpush((-3.0, 0.0)), _antpush((-8.0, 0.0))])
+    np.testing.assert_allclose(batched.block_distances, [3.0, 8.0], atol=0.05)
+    assert batched.block_moved == [False, True]
+
+
+def test_a_task_without_a_block_records_none():
+    result = evaluate_success(Still(), make_evaluation_env("AntMaze", "hrl2e", max_episode_steps=3), n_episodes=1)
+    assert result.block_distances == [] and result.block_moved == []
+    assert np.isnan(result.mean_block_distance) and np.isnan(result.block_moved_share)

@@ -193,6 +193,27 @@ def test_collect_writes_the_training_episodes_and_fig3c_draws_their_mean(tmp_pat
         fig3.plot_returns(returns, "hrl2e/AntMazeHRL2E-v0", out, smooth=0)
 
 
+def test_collect_adds_the_blocks_columns_only_for_a_task_with_a_block(tmp_path):
+    fig3 = _script()
+    out = tmp_path / "out"
+    out.mkdir()
+    maze = _zoo_run(tmp_path, 1, ["-10.0,100,1.0,False"])
+    fig3.collect(maze, "hrl2e", out)
+    with open(out / "hrl2e_seed1.csv") as f:
+        assert next(csv.reader(f)) == list(fig3.CSV_COLUMNS)
+    push = _zoo_run(tmp_path, 2, ["-10.0,100,1.0,False"])
+    np.savez(push / "evaluations.npz", timesteps=np.array([100_000, 110_000]), results=-np.ones((2, 2)),
+             successes=np.array([[False, False], [True, False]]), closest_distances=np.full((2, 2), 3.0),
+             block_distances=np.array([[0.02, 0.03], [8.0, 0.0]]), block_moved=np.array([[False, False], [True, False]]))
+    fig3.collect(push, "hrl2e", out)
+    with open(out / "hrl2e_seed2.csv") as f:
+        rows = list(csv.reader(f))
+    assert rows[0] == [*fig3.CSV_COLUMNS, "block_distance", "block_moved_share"]
+    assert rows[1:] == [["100000", "0.0", "", "-1.0", "3.0", "0.03", "0.0"], ["110000", "0.5", "", "-1.0", "3.0", "4.0", "0.5"]]
+    assert np.load(out / "hrl2e_seed2_evaluations.npz")["block_moved"].tolist() == [[False, False], [True, False]]
+    assert set(fig3.curves(out)) == {("hrl2e", 1), ("hrl2e", 2)}
+
+
 def test_the_pages_get_the_new_tables_and_keep_their_text(tmp_path, capsys):
     fig3 = _script()
     (tmp_path / "statistics.md").write_text("| algo | protocol | steps after the warm-up | seeds |\n|---|---|---|---|\n| HRL2E | `hrl2e` | 70k | 5 of 5 |\n")

@@ -98,6 +98,31 @@ def test_a_continued_run_evaluates_at_the_multiples_of_eval_freq_of_the_whole_ru
     assert [step for step, _ in continued.evaluations] == [20, 30]  # not 25 and 35
 
 
+def test_evaluations_on_antpush_record_where_the_block_ended(tmp_path):
+    from sb3_hrl2e import HIRO
+    from sb3_hrl2e.common.callbacks import ProtocolEvalCallback
+    from sb3_hrl2e.common.evaluation import make_evaluation_env
+    from tests.test_evaluation import BlockPushedAtReset
+
+    def callback():
+        pushed = BlockPushedAtReset(make_evaluation_env("AntPush", "hrl2e", max_episode_steps=3), (8.0, 0.0))
+        return ProtocolEvalCallback({"hrl2e": pushed, "hiro": make_evaluation_env("AntPush", "hiro", max_episode_steps=3)},
+                                    n_eval_episodes=2, eval_freq=10, log_path=str(tmp_path), verbose=0)
+
+    model = HIRO("AntPush", learning_starts=10, batch_size=8, buffer_size=200, policy_kwargs=dict(net_arch=[8]), seed=0)
+    first = callback()
+    model.learn(20, callback=first)
+    pushed, still = np.load(tmp_path / "evaluations.npz"), np.load(tmp_path / "evaluations_hiro.npz")
+    np.testing.assert_allclose(pushed["block_distances"], np.full((2, 2), 8.0), atol=0.05)
+    assert pushed["block_moved"].tolist() == [[True, True], [True, True]]
+    assert still["block_distances"].shape == (2, 2) and still["block_distances"].max() < 0.05  # 3 steps: the ant is 4 away
+    assert not still["block_moved"].any()
+    resumed = callback()  # a run continued from a checkpoint reads them back
+    resumed.load_evaluations(str(tmp_path))
+    assert [r.block_distances for _, r in resumed.history["hrl2e"]] == [r.block_distances for _, r in first.history["hrl2e"]]
+    assert [r.block_moved for _, r in resumed.history["hiro"]] == [[False, False], [False, False]]
+
+
 def test_paper_task_evaluates_both_protocols_from_learning_starts_with_the_closest_distance(tmp_path):
     logs = tmp_path / "logs"
     train.main([
@@ -114,6 +139,7 @@ def test_paper_task_evaluates_both_protocols_from_learning_starts_with_the_close
         assert (data["ep_lengths"] == 10).all()  # the user's --eval-env-kwargs reach both protocols
         # the ant starts at (0, 0), 16 from the target, and cannot get far in 10 steps
         assert np.all((data["closest_distances"] > 14) & (data["closest_distances"] <= 16.5))
+        assert "block_distances" not in data and "block_moved" not in data  # the maze has no block
     assert (run / "best_model.zip").is_file()
 
 

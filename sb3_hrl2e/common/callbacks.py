@@ -4,7 +4,8 @@
 ``eval_freq`` steps, from ``learning_starts`` on (the HRL2E authors start evaluating at
 ``start_timestep``; an evaluation during the random warm-up scores an untrained policy), it plays
 ``n_eval_episodes`` episodes under each protocol (:mod:`sb3_hrl2e.common.evaluation`) and writes,
-per protocol, the zoo's ``evaluations.npz`` fields plus the closest distance to the target.
+per protocol, the zoo's ``evaluations.npz`` fields plus the closest distance to the target and, on
+a task with a movable block (AntPush, AntFall), where the block ended.
 """
 
 from __future__ import annotations
@@ -69,8 +70,11 @@ class ProtocolEvalCallback(BaseCallback):
 
     Per protocol, ``<log_path>/evaluations[_<protocol>].npz`` holds ``timesteps`` (n,), per
     evaluation and episode ``results`` (returns), ``ep_lengths``, ``successes`` and
-    ``closest_distances`` (n, n_eval_episodes), and the ``protocol`` name. The logger gets ``eval/<protocol>/success_rate``,
-    ``mean_return`` and ``closest_distance``; the primary protocol's also as ``eval/mean_reward``
+    ``closest_distances`` (n, n_eval_episodes), and the ``protocol`` name; on a task with a movable
+    block also, per evaluation and episode, ``block_distances``, the block centre's distance from its
+    start at the episode's end, and ``block_moved``, whether it had left its cell. The logger gets
+    ``eval/<protocol>/success_rate``, ``mean_return`` and ``closest_distance`` (with a block
+    ``block_distance`` and ``block_moved_share``); the primary protocol's also as ``eval/mean_reward``
     and ``eval/success_rate`` (SB3's names). ``best_model.zip`` is saved when the primary mean
     return improves (as SB3's ``EvalCallback``).
 
@@ -149,14 +153,19 @@ class ProtocolEvalCallback(BaseCallback):
         self.logger.record(f"eval/{name}/success_rate", result.success_rate)
         self.logger.record(f"eval/{name}/mean_return", result.mean_return)
         self.logger.record(f"eval/{name}/closest_distance", result.mean_closest_distance)
+        if result.block_distances:
+            self.logger.record(f"eval/{name}/block_distance", result.mean_block_distance)
+            self.logger.record(f"eval/{name}/block_moved_share", result.block_moved_share)
         if name == self.primary:
             self.logger.record("eval/mean_reward", result.mean_return)
             self.logger.record("eval/success_rate", result.success_rate)
             self.logger.record("eval/mean_ep_length", float(np.mean(result.lengths)))
         if self.verbose >= 1:
+            block = (f", block moved {result.mean_block_distance:.2f} (out of its cell in {result.block_moved_share:.0%})"
+                     if result.block_distances else "")
             print(
                 f"Eval num_timesteps={self.num_timesteps} [{name}]: success rate {result.success_rate:.2f}, "
-                f"mean return {result.mean_return:.1f}, closest distance {result.mean_closest_distance:.2f}"
+                f"mean return {result.mean_return:.1f}, closest distance {result.mean_closest_distance:.2f}{block}"
             )
 
     def save_evaluations(self, folder: str) -> None:
@@ -182,6 +191,10 @@ class ProtocolEvalCallback(BaseCallback):
         folder = folder or self.log_path
         os.makedirs(folder, exist_ok=True)
         history = self.history[name]
+        block = {}
+        if history and all(r.block_distances for _, r in history):
+            block = {"block_distances": np.array([r.block_distances for _, r in history]),
+                     "block_moved": np.array([r.block_moved for _, r in history])}
         np.savez(
             os.path.join(folder, evaluations_file(name, name == self.primary)),
             timesteps=np.array([step for step, _ in history]),
@@ -190,6 +203,7 @@ class ProtocolEvalCallback(BaseCallback):
             successes=np.array([r.successes for _, r in history]),
             closest_distances=np.array([r.closest_distances for _, r in history]),
             protocol=np.array(name),
+            **block,
         )
 
 
@@ -198,4 +212,7 @@ def _result(data: dict, i: int, protocol: str) -> EvaluationResult:
     returns, lengths = [float(r) for r in data["results"][i]], [int(n) for n in data["ep_lengths"][i]]
     successes = [bool(x) for x in data["successes"][i]] if "successes" in data else [False] * len(returns)
     closest = [float(d) for d in data["closest_distances"][i]] if "closest_distances" in data else [float("nan")] * len(returns)
-    return EvaluationResult(float(np.mean(successes)), float(np.mean(returns)), successes, returns, lengths, protocol, closest)
+    block_distances = [float(d) for d in data["block_distances"][i]] if "block_distances" in data else []
+    block_moved = [bool(m) for m in data["block_moved"][i]] if "block_moved" in data else []
+    return EvaluationResult(float(np.mean(successes)), float(np.mean(returns)), successes, returns, lengths, protocol, closest,
+                            block_distances, block_moved)

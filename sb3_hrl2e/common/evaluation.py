@@ -43,7 +43,11 @@ class EvaluationResult(NamedTuple):
     """``success_rate`` in [0, 1] under the protocol, ``mean_return``, the per-episode
     ``successes``, ``returns`` and ``lengths``, the ``protocol`` name, and per episode the
     ``closest_distances``: the smallest ``info["distance"]`` to the target over the episode, reset
-    included (NaN for an env whose info has no ``distance``)."""
+    included (NaN for an env whose info has no ``distance``).
+
+    On a task with a movable block (AntPush, AntFall: ``info["block_displacement"]``), per episode
+    where the block is at its end: ``block_distances``, its centre's distance from its start, and
+    ``block_moved``, whether it left its cell (``info["block_left_cell"]``); both empty on other tasks."""
 
     success_rate: float
     mean_return: float
@@ -52,11 +56,33 @@ class EvaluationResult(NamedTuple):
     lengths: list[int]
     protocol: str
     closest_distances: list[float]
+    block_distances: list[float]
+    block_moved: list[bool]
 
     @property
     def mean_closest_distance(self) -> float:
         """Mean over the episodes of the closest distance to the target (NaN without distances)."""
         return float(np.mean(self.closest_distances)) if self.closest_distances else float("nan")
+
+    @property
+    def mean_block_distance(self) -> float:
+        """Mean over the episodes of the block's distance from its start at the end (NaN without a block)."""
+        return float(np.mean(self.block_distances)) if self.block_distances else float("nan")
+
+    @property
+    def block_moved_share(self) -> float:
+        """The share of episodes whose block left its cell (NaN without a block)."""
+        return float(np.mean(self.block_moved)) if self.block_moved else float("nan")
+
+
+def block_at_end(infos: Sequence[dict]) -> tuple[list[float], list[bool]]:
+    """``(block_distances, block_moved)`` of :class:`EvaluationResult` from each episode's last
+    ``info``: the norm of ``info["block_displacement"]`` and ``info["block_left_cell"]``; empty
+    lists when the infos have no block."""
+    if not all("block_displacement" in info for info in infos):
+        return [], []
+    return ([float(np.linalg.norm(info["block_displacement"])) for info in infos],
+            [bool(info["block_left_cell"]) for info in infos])
 
 
 def get_protocol(name: str) -> EvaluationProtocol:
@@ -127,9 +153,11 @@ def evaluate_success(
         results.append(evaluate_success_batched(model, [env], seed + episode, deterministic, protocol))
         if progress is not None:
             progress.update()
-    successes, returns, lengths, closest = ([value for r in results for value in getattr(r, field)]
-                                            for field in ("successes", "returns", "lengths", "closest_distances"))
-    return EvaluationResult(float(np.mean(successes)), float(np.mean(returns)), successes, returns, lengths, protocol, closest)
+    fields = ("successes", "returns", "lengths", "closest_distances", "block_distances", "block_moved")
+    successes, returns, lengths, closest, block_distances, block_moved = (
+        [value for r in results for value in getattr(r, field)] for field in fields)
+    return EvaluationResult(float(np.mean(successes)), float(np.mean(returns)), successes, returns, lengths, protocol, closest,
+                            block_distances, block_moved)
 
 
 def evaluate_success_batched(
@@ -156,6 +184,7 @@ def evaluate_success_batched(
     resets = [env.reset(seed=seed + i) for i, env in enumerate(envs)]
     obs = np.stack([o for o, _ in resets])
     closest = [float(info.get("distance", np.nan)) for _, info in resets]
+    last = [info for _, info in resets]
     returns, lengths, successes = [0.0] * n, [0] * n, [False] * n
     active, state, start = np.ones(n, dtype=bool), None, np.ones(n, dtype=bool)
     while active.any():
@@ -170,6 +199,8 @@ def evaluate_success_batched(
             lengths[i] += 1
             successes[i] = bool(info.get("is_success", False))
             closest[i] = float(np.fmin(closest[i], info.get("distance", np.nan)))
+            last[i] = info
             if terminated or truncated or (successes[i] and spec.success_at == "any"):
                 active[i] = False
-    return EvaluationResult(float(np.mean(successes)), float(np.mean(returns)), successes, returns, lengths, protocol, closest)
+    return EvaluationResult(float(np.mean(successes)), float(np.mean(returns)), successes, returns, lengths, protocol, closest,
+                            *block_at_end(last))

@@ -32,6 +32,8 @@ import numpy as np
 
 #: the x-axis of evaluations, by ``after_warmup``
 X_AXIS = {False: "environment steps", True: "steps after the random warm-up (learning_starts)"}
+#: what :func:`evaluation_history` reads from an evaluations ``.npz`` (each where the file has it)
+HISTORY_KEYS = ("timesteps", "successes", "results", "closest_distances", "block_distances", "block_moved")
 #: the training env's SB3 ``Monitor`` file in a zoo run folder (one env: our algorithms train on one)
 MONITOR_FILE = "0.monitor.csv"
 
@@ -94,7 +96,8 @@ def continued_from(run: str | os.PathLike) -> Optional[Path]:
 
 def evaluation_history(run: str | os.PathLike, protocol: Optional[str] = None) -> dict[str, np.ndarray]:
     """``timesteps`` (E,), ``successes`` (E, episodes) and ``results`` (E, episodes) of a run, and
-    ``closest_distances`` (E, episodes) where every log of it has them, together with the runs it
+    ``closest_distances``, ``block_distances`` and ``block_moved`` (E, episodes; the last two on a
+    task with a movable block) where every log of it has them, together with the runs it
     continues: the earlier run's evaluations before the first of this one, then this one's (a
     killed run's evaluations after its checkpoint are superseded).
 
@@ -107,7 +110,7 @@ def evaluation_history(run: str | os.PathLike, protocol: Optional[str] = None) -
     with np.load(path) as data:
         if "successes" not in data or data["successes"].size == 0:
             raise ValueError(f"{path} has no 'successes': the env must report info['is_success']")
-        history = {key: data[key] for key in ("timesteps", "successes", "results", "closest_distances") if key in data}
+        history = {key: data[key] for key in HISTORY_KEYS if key in data}
     parent = continued_from(run)
     if parent is None:
         return history
