@@ -3,7 +3,9 @@
 A success rate of 0 says nothing about whether the ant gets closer; this picture does. The map is
 drawn from the task itself (``maze_map``, ``cell_xy``, ``cell_size``, ``target``): walls, the
 start, the target with its success disc (radius 5) and, on AntPush and AntFall, the block's
-starting cell, and AntFall's chasm. Optionally the high level's goals ``f(s) + g`` are marked where
+starting cell, and AntFall's chasm. On a task with a movable block each episode's block is drawn
+beside its ant: the path of the block's centre (dashed) from its start (a hollow square) to its end
+(a filled one), and its outline there, a square of the cell's size. Optionally the high level's goals ``f(s) + g`` are marked where
 they were issued (every c steps). The picture is top-down: a goal space with a z (AntFall's) is
 drawn by its (x, y), and the disc is the success region's cross-section at the target's height.
 
@@ -24,7 +26,8 @@ class Trajectory(NamedTuple):
     absolute goal-space points ``f(s) + g`` the high level sent the ant to (empty when not
     recorded), ``success`` under the protocol, and ``closest_distance`` to the target; for HRL2E /
     HIRO also the same goals as issued, relative (``relative_goals`` (n, G): g), and the member
-    that ran each (``members`` (n,)); empty for HAC."""
+    that ran each (``members`` (n,)); empty for HAC. ``block_xy`` (T + 1, 2): the (x, y) of the
+    block's centre at the same steps, on a task with a movable block; (0, 2) on others."""
 
     xy: np.ndarray
     goals: np.ndarray
@@ -32,6 +35,7 @@ class Trajectory(NamedTuple):
     closest_distance: float
     relative_goals: np.ndarray
     members: np.ndarray
+    block_xy: np.ndarray
 
 
 def play(model: Any, env: Any, n_episodes: int = 10, seed: int = 0, protocol: str = "hrl2e",
@@ -45,6 +49,7 @@ def play(model: Any, env: Any, n_episodes: int = 10, seed: int = 0, protocol: st
     for episode in range(n_episodes):
         obs, info = env.reset(seed=seed + episode)
         xy, goals, relative, members, nearest = [_torso_xy(env)], [], [], [], float(info.get("distance", np.nan))
+        block = [_block_xy(env, info)] if "block_displacement" in info else []
         goal_dim = len(env.goal_indices)
         state, start, success = None, np.ones(1, dtype=bool), False
         while True:
@@ -60,12 +65,15 @@ def play(model: Any, env: Any, n_episodes: int = 10, seed: int = 0, protocol: st
             start = np.zeros(1, dtype=bool)
             obs, _, terminated, truncated, info = env.step(action[0])
             xy.append(_torso_xy(env))
+            if block:
+                block.append(_block_xy(env, info))
             nearest = float(np.fmin(nearest, info.get("distance", np.nan)))
             success = bool(info.get("is_success", False))
             if terminated or truncated or (success and spec.success_at == "any"):
                 break
         trajectories.append(Trajectory(np.array(xy), np.array(goals).reshape(-1, goal_dim), success, nearest,
-                                       np.array(relative, dtype=float).reshape(-1, goal_dim), np.array(members, dtype=int)))
+                                       np.array(relative, dtype=float).reshape(-1, goal_dim), np.array(members, dtype=int),
+                                       np.array(block, dtype=float).reshape(-1, 2)))
         if progress is not None:
             progress.update()
     return trajectories
@@ -73,6 +81,11 @@ def play(model: Any, env: Any, n_episodes: int = 10, seed: int = 0, protocol: st
 
 def _torso_xy(env: Any) -> np.ndarray:
     return np.array(env.unwrapped.data.qpos[:2], dtype=float)
+
+
+def _block_xy(env: Any, info: dict) -> np.ndarray:
+    """The (x, y) of the block's centre: its start plus ``info["block_displacement"]``, shape (2,)."""
+    return np.asarray(env.unwrapped.block_start[:2] + info["block_displacement"][:2], dtype=float)
 
 
 def absolute_subgoal(state: Any) -> np.ndarray:
@@ -129,7 +142,9 @@ def draw_map(ax: Any, task: Any) -> dict[str, list]:
 def plot_trajectories(trajectories: list[Trajectory], task: Any, out: str, title: Optional[str] = None,
                       goals: bool = False) -> dict[str, Any]:
     """Draw the paths on the task's map and write ``<out>.png`` and ``<out>.svg``; returns the
-    figure's parts (``"walls"``, ``"paths"``, ``"goals"`` artists) for checking."""
+    figure's parts for checking: the ``"walls"``, ``"paths"`` and ``"goals"`` artists, and the
+    block's per episode, ``"block_paths"``, ``"block_ends"`` (markers) and ``"block_outlines"``
+    (squares; all three empty on a task without a block)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -139,17 +154,39 @@ def plot_trajectories(trajectories: list[Trajectory], task: Any, out: str, title
     drawn = draw_map(ax, task)
     colors = plt.get_cmap("viridis")(np.linspace(0, 0.9, max(1, len(trajectories))))
     paths, markers = [], []
+    block: dict[str, list] = {"block_paths": [], "block_ends": [], "block_outlines": []}
     for k, (trajectory, color) in enumerate(zip(trajectories, colors)):
-        (line,) = ax.plot(*trajectory.xy.T, color=color, linewidth=1.2, zorder=3,
-                          label=f"episode {k}: {'success' if trajectory.success else 'closest'} {trajectory.closest_distance:.1f}")
+        label = f"episode {k}: {'success' if trajectory.success else 'closest'} {trajectory.closest_distance:.1f}"
+        if len(trajectory.block_xy):
+            label += f", block moved {np.linalg.norm(trajectory.block_xy[-1] - trajectory.block_xy[0]):.1f}"
+            for kind, artist in draw_block(ax, trajectory.block_xy, task.cell_size, color).items():
+                block[kind].append(artist)
+        (line,) = ax.plot(*trajectory.xy.T, color=color, linewidth=1.2, zorder=3, label=label)
         ax.plot(*trajectory.xy[-1], marker="x", color=color, zorder=4)
         paths.append(line)
         if goals and len(trajectory.goals):
             markers.append(ax.scatter(*trajectory.goals[:, :2].T, s=12, color=color, marker="^", alpha=0.6, zorder=2))
+    if block["block_paths"]:
+        ax.plot(*task.block_start[:2], marker="s", markersize=8, mfc="none", color="tab:red", linestyle="none",
+                zorder=4, label="block's start; per episode its path (dashed), end and outline")
     ax.set_title(title or f"{len(trajectories)} episodes")
     ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=7)
     fig.tight_layout()
     for suffix in (".png", ".svg"):
         fig.savefig(out + suffix, dpi=120, bbox_inches="tight")
     plt.close(fig)
-    return {"walls": drawn["walls"], "paths": paths, "goals": markers}
+    return {"walls": drawn["walls"], "paths": paths, "goals": markers, **block}
+
+
+def draw_block(ax: Any, block_xy: np.ndarray, size: float, color: Any) -> dict[str, Any]:
+    """Draw one episode's block on ``ax``: the path of its centre ``block_xy`` (T + 1, 2) dashed, a
+    filled square marker at its end and its outline there (a square of side ``size``, the cell's);
+    returns the artists (``"block_paths"``, ``"block_ends"``, ``"block_outlines"``)."""
+    from matplotlib.patches import Rectangle
+
+    (path,) = ax.plot(*block_xy.T, color=color, linestyle="--", linewidth=1.0, zorder=3)
+    (end,) = ax.plot(*block_xy[-1], marker="s", markersize=5, color=color, linestyle="none", zorder=4)
+    outline = Rectangle(tuple(block_xy[-1] - size / 2), size, size, fill=False, edgecolor=color, linestyle="--",
+                        linewidth=1.0, zorder=3)
+    ax.add_patch(outline)
+    return {"block_paths": path, "block_ends": end, "block_outlines": outline}
