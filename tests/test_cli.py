@@ -162,6 +162,44 @@ def test_the_follow_camera_tracks_the_torso_close_up_and_top_shows_the_maze(save
     assert min(map(_ant_pixels, follow)) > 1000 and max(map(_ant_pixels, top)) < 100
 
 
+def _block_pixels(frame):
+    """(row, column) of the pixels of the AntPush block's red (rgba 0.9 0.1 0.1, lit); of what a
+    video shows only the subgoal marker has it too, and an agent without a hierarchy state draws none."""
+    r, g, b = (frame[..., i].astype(int) for i in range(3))
+    return np.argwhere((r > 60) & (g < 0.5 * r) & (b < 0.5 * r))
+
+
+def _first_antpush_frame(camera, joints, visible, out):
+    """The first frame a video of AntPush renders from ``camera``, the block's (x, y) joints put at
+    ``joints`` (by the agent, at its first step) and its geom drawn or not (``visible``)."""
+    from sb3_hrl2e.common.evaluation import make_evaluation_env
+    from sb3_hrl2e.zoo.video import record_episode
+    from tests.test_trajectories import PushesTheBlock
+
+    env = make_evaluation_env("AntPush", "hiro", max_episode_steps=2, render_mode="rgb_array")
+    task = env.unwrapped
+    task.model.geom_rgba[task.model.geom("block_2_2_geom").id, 3] = float(visible)
+    render, frames = env.render, []
+    env.render = lambda: frames.append(render()) or frames[-1]
+    record_episode(PushesTheBlock(task, joints), env, out, n_steps=1, camera=camera)
+    env.close()
+    return frames[0]
+
+
+@pytest.mark.parametrize("camera", ["follow", "top"])
+def test_the_video_of_antpush_shows_the_block(camera, tmp_path, needs_gl):
+    rest = _block_pixels(_first_antpush_frame(camera, (0.0, 0.0), True, tmp_path / "rest.gif"))
+    assert len(rest) > 1000  # 4 ahead of the ant in the follow view, its cell from the top
+    assert len(_block_pixels(_first_antpush_frame(camera, (0.0, 0.0), False, tmp_path / "hidden.gif"))) == 0  # they are the block's
+    moved = _block_pixels(_first_antpush_frame(camera, (8.0, 0.0), True, tmp_path / "moved.gif"))  # into cell (2, 3)
+    if camera == "follow":  # out of the close-up, which looks along +y from the start
+        assert len(moved) == 0
+    else:  # a cell (8) to the right: about 77 pixels of the 480-pixel top view
+        assert len(moved) == pytest.approx(len(rest), rel=0.05)
+        assert moved[:, 1].mean() - rest[:, 1].mean() == pytest.approx(77, abs=10)
+        assert moved[:, 0].mean() == pytest.approx(rest[:, 0].mean(), abs=2)
+
+
 def test_frame_count_is_what_the_file_holds(tmp_path):
     import imageio
 

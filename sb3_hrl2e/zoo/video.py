@@ -3,8 +3,11 @@ subgoal (red) drawn as spheres in the MuJoCo scene (needs a GL backend: ``MUJOCO
 
 Two cameras (:data:`CAMERAS`): ``follow`` tracks the torso from above and behind, close enough that
 the legs show; ``top`` is the task's own top-down view of the whole maze, in which the ant is a few
-pixels wide. A point with a z coordinate (AntFall's 3-D target and subgoals, goal space (x, y, z))
-is drawn where it is; a planar one (x, y) is drawn resting on the floor."""
+pixels wide. The block of AntPush and AntFall is part of the scene, a red box (the subgoal marker's
+red): the top view always shows it, the follow view when it is near the ant (at the start of
+AntPush, 4 ahead, along the top of the frame). A point with a z coordinate (AntFall's 3-D target
+and subgoals, goal space (x, y, z)) is drawn where it is; a planar one (x, y) is drawn resting on
+the floor."""
 
 from __future__ import annotations
 
