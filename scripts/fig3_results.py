@@ -1,8 +1,15 @@
-"""The HRL2E paper's Fig. 3 experiment in ``docs/results/fig3/``: collect zoo runs, then redraw
-the figures and the tables against the paper from every run collected so far.
+"""The HRL2E paper's Fig. 3 experiments, AntMaze in ``docs/results/fig3/`` and AntPush in
+``docs/results/antpush/``: collect zoo runs, then redraw the figures and the tables against the
+paper's panel of the task (:data:`PAPERS`) from every run collected so far.
 
     python scripts/fig3_results.py -f /tmp/fig3-runs --env AntMazeHRL2E --algos hrl2e hiro --out docs/results/fig3
     python scripts/fig3_results.py --out docs/results/fig3        # only redraw, from the files there
+    python scripts/fig3_results.py -f /tmp/push-runs --env AntPush --algos hrl2e hiro hac --out docs/results/antpush
+
+The paper's points are those of the task's panel, Fig. 3(a) for AntMazeHRL2E and Fig. 3(b) for
+AntPush (:data:`PAPER_OF_TASK`); ``--paper`` picks another. Below, ``<s>`` is the panel's name in
+file names (``fig3a``, ``fig3b``) and ``<r>`` that of the task's panel of episode returns
+(``fig3c``, ``fig3d``).
 
 Collecting (``-f``): per run ``<algo>_seed<N>.csv`` with ``step,success_hrl2e,success_authors_replan,
 mean_return,closest_distance`` (step = environment steps since the start, random phase included;
@@ -20,11 +27,11 @@ drawn and tabulated per seed, labelled, and left out of every figure and number 
 Redrawing, x = steps after the random warm-up (the paper's axis; the warm-up is the zoo entry's
 ``learning_starts``):
 
-- ``fig3a_success.png``/``.svg``: Fig. 3(a) over seeds, one panel per protocol, per algorithm the
-  mean success rate with its 95 % bootstrap band (:func:`sb3_hrl2e.zoo.metrics.mean_band`, over the
-  evaluations every seed reached), and the paper's points;
-- ``fig3a_seeds.png``/``.svg``: the same panels with one line per seed;
-- ``fig3c_return.png``/``.svg``: Fig. 3(c), the training episode return against episodes, per
+- ``<s>_success.png``/``.svg``: Fig. 3(a) or 3(b) over seeds, one panel per protocol, per algorithm
+  the mean success rate with its 95 % bootstrap band (:func:`sb3_hrl2e.zoo.metrics.mean_band`, over
+  the evaluations every seed reached), and the paper's points;
+- ``<s>_seeds.png``/``.svg``: the same panels with one line per seed;
+- ``<r>_return.png``/``.svg``: Fig. 3(c) or 3(d), the training episode return against episodes, per
   algorithm the mean over seeds with its 95 % band (over the episodes every seed reached;
   ``--smooth`` averages each run over a window of episodes first);
 - ``comparison.csv`` / ``comparison.md``: every (algo, seed, protocol) at the paper's points (the
@@ -46,7 +53,7 @@ import csv
 import functools
 import re
 from pathlib import Path
-from typing import Optional
+from typing import NamedTuple, Optional
 
 import numpy as np
 
@@ -55,14 +62,41 @@ from sb3_hrl2e.zoo import register
 from sb3_hrl2e.zoo.runs import TrainingEpisodes, evaluation_history, final_runs, seed_of, training_episodes
 from sb3_hrl2e.zoo.metrics import first_success, improvement_estimate, iqm_estimate, mean_estimate
 
-# The HRL2E paper's Fig. 3(a) (AntMaze success rate, mean of 5 seeds), read off by eye from the
-# authors' published figure (github qin-you/HRL2E, readme_data/results.png); x = steps after the
-# 1e5 random steps. Approximate to about +-0.03.
-PAPER_FIG3A = {
-    "hrl2e": {70_000: 0.0, 140_000: 0.15, 210_000: 0.51, 280_000: 0.81, 350_000: 0.79, 420_000: 0.84, 490_000: 0.90},
-    "hiro": {140_000: 0.0, 210_000: 0.02, 280_000: 0.15, 350_000: 0.26, 420_000: 0.30, 490_000: 0.32, 630_000: 0.47},
-    "hac": {210_000: 0.0, 280_000: 0.08, 350_000: 0.31, 420_000: 0.72, 490_000: 0.89},
+
+class Paper(NamedTuple):
+    """A panel of the paper's Fig. 3 with success against steps: ``key``, its name in file and
+    column names (``fig3a``), ``figure``, in titles and tables (``Fig. 3(a)``), the same two of the
+    task's panel of training episode returns (``returns_key``, ``returns_figure``), and ``points``:
+    per algorithm, steps after the 1e5 random steps -> the success rate the panel shows there."""
+
+    key: str
+    figure: str
+    returns_key: str
+    returns_figure: str
+    points: dict[str, dict[int, float]]
+
+
+# The HRL2E paper's Fig. 3(a) (AntMaze success rate) and 3(b) (AntPush), each a mean of 5 seeds, read
+# off by eye from the authors' published figure (github qin-you/HRL2E, readme_data/results.png); x =
+# steps after the 1e5 random steps. Approximate to about +-0.03. On AntPush HIRO stays at about 0 up
+# to 420k, drawn as 0 at HRL2E's points; HAC stays at or below 0.04 throughout, drawn as 0.04 (an
+# upper bound, not a reading) at the points of the other two curves.
+PAPERS = {
+    "fig3a": Paper("fig3a", "Fig. 3(a)", "fig3c", "Fig. 3(c)", {
+        "hrl2e": {70_000: 0.0, 140_000: 0.15, 210_000: 0.51, 280_000: 0.81, 350_000: 0.79, 420_000: 0.84, 490_000: 0.90},
+        "hiro": {140_000: 0.0, 210_000: 0.02, 280_000: 0.15, 350_000: 0.26, 420_000: 0.30, 490_000: 0.32, 630_000: 0.47},
+        "hac": {210_000: 0.0, 280_000: 0.08, 350_000: 0.31, 420_000: 0.72, 490_000: 0.89},
+    }),
+    "fig3b": Paper("fig3b", "Fig. 3(b)", "fig3d", "Fig. 3(d)", {
+        "hrl2e": {210_000: 0.01, 280_000: 0.08, 350_000: 0.18, 420_000: 0.23},
+        "hiro": {210_000: 0.0, 280_000: 0.0, 350_000: 0.0, 420_000: 0.0, 560_000: 0.10},
+        "hac": {210_000: 0.04, 280_000: 0.04, 350_000: 0.04, 420_000: 0.04, 560_000: 0.04},
+    }),
 }
+#: the panel each task's success was measured in, the default of ``--paper``
+PAPER_OF_TASK = {"hrl2e/AntMazeHRL2E-v0": "fig3a", "hrl2e/AntPush-v0": "fig3b"}
+#: the algorithms of the paper's curves, in the tables' order
+ALGOS = ("hrl2e", "hiro", "hac")
 PROTOCOLS = ("hrl2e", "authors-replan")
 #: the suffix of the algorithm in the file names of runs made before the presets took the authors'
 #: four variants (code at commit 6326ba2): ``hrl2e-earlier_seed0.csv``
@@ -71,7 +105,7 @@ EARLIER = "-earlier"
 AUTHORS_CODE = "authors-code"
 #: per algorithm with curves, in the tables' order: its name in the tables and the algorithm whose
 #: paper curve it is compared with
-ROWS = ({algo: (algo.upper(), algo) for algo in PAPER_FIG3A} | {AUTHORS_CODE: ("HRL2E, the authors' code", "hrl2e")}
+ROWS = ({algo: (algo.upper(), algo) for algo in ALGOS} | {AUTHORS_CODE: ("HRL2E, the authors' code", "hrl2e")}
         | {f"{algo}{EARLIER}": (f"{algo.upper()}, earlier preset", algo) for algo in ("hrl2e", "hiro")})
 COLOURS = {"hrl2e": "tab:red", "hiro": "tab:blue", "hac": "tab:purple", AUTHORS_CODE: "tab:green"}
 EPISODE_COLUMNS = ("episode", "end_step", "return", "length", "success")
@@ -148,6 +182,21 @@ def _cell(value: Optional[float], digits: Optional[int] = None) -> str:
     if value is None:
         return ""
     return str(round(float(value), digits) if digits is not None else float(value))
+
+
+def paper_for(env_id: str, name: Optional[str] = None) -> Paper:
+    """The panel ``name`` of :data:`PAPERS`, or with none the one of ``env_id``'s task (:data:`PAPER_OF_TASK`).
+
+    :raises ValueError: naming the panels, for an unknown ``name`` or, with none, a task the paper has no panel of
+    """
+    if name is None:
+        if env_id not in PAPER_OF_TASK:
+            raise ValueError(f"the paper has no success panel of {env_id} (it has {PAPER_OF_TASK}): pass --paper, one of "
+                             f"{sorted(PAPERS)}")
+        name = PAPER_OF_TASK[env_id]
+    if name not in PAPERS:
+        raise ValueError(f"unknown paper panel {name!r}: expected one of {sorted(PAPERS)}")
+    return PAPERS[name]
 
 
 def check_evaluation_steps(name: str, steps: np.ndarray, every: int = 10_000) -> None:
@@ -242,8 +291,8 @@ def _save(fig, out: Path, name: str) -> None:
     print(f"wrote {out}/{name}.png and .svg")
 
 
-def _papers_points(ax, algos: set[str]) -> None:
-    for algo, points in PAPER_FIG3A.items():
+def _papers_points(ax, algos: set[str], paper: Paper) -> None:
+    for algo, points in paper.points.items():
         if algo in algos:
             ax.plot(list(points), list(points.values()), "o--", color=colour(algo), mfc="white",
                     label=f"paper, {algo.upper()} (mean of 5)")
@@ -254,14 +303,15 @@ def _success_axes(fig, axes, env_id: str, title: str) -> None:
         ax.set_title(f"{protocol!r} protocol")
         ax.set_xlabel("steps after the random warm-up (the paper's x axis)")
         ax.grid(alpha=0.3)
-        ax.legend(loc="upper left", fontsize=7)
+        if ax.get_legend_handles_labels()[0]:  # none in a folder with no runs yet
+            ax.legend(loc="upper left", fontsize=7)
     axes[0].set_ylabel("success rate (20 deterministic episodes)")
     axes[0].set_ylim(-0.03, 1.03)
     fig.suptitle(f"{title} on {env_id}")
 
 
-def plot_seeds(found: dict, warmup: int, env_id: str, out: Path):
-    """``fig3a_seeds``: one line per seed and protocol, and the paper's points. Returns the figure."""
+def plot_seeds(found: dict, warmup: int, env_id: str, out: Path, paper: Paper):
+    """``<s>_seeds``: one line per seed and protocol, and the ``paper``'s points. Returns the figure."""
     fig, (axes,) = _figure(len(PROTOCOLS))
     for ax, protocol in zip(axes, PROTOCOLS):
         for (algo, seed), per_protocol in sorted(found.items()):
@@ -271,15 +321,15 @@ def plot_seeds(found: dict, warmup: int, env_id: str, out: Path):
                 style = ":" if is_earlier(algo) else ("-", "-.")[seed % 2 == 0]
                 ax.plot(steps[keep] - warmup, rates[keep], style, color=colour(algo), alpha=0.4 + 0.2 * (seed % 3),
                         label=label(algo, seed))
-        _papers_points(ax, {ROWS[a][1] for a, _ in found if a in ROWS})
-    _success_axes(fig, axes, env_id, "Fig. 3(a), every seed,")
-    _save(fig, out, "fig3a_seeds")
+        _papers_points(ax, {ROWS[a][1] for a, _ in found if a in ROWS}, paper)
+    _success_axes(fig, axes, env_id, f"{paper.figure}, every seed,")
+    _save(fig, out, f"{paper.key}_seeds")
     return fig
 
 
-def plot_means(found: dict, warmup: int, env_id: str, out: Path):
-    """``fig3a_success``: per algorithm and protocol the mean over seeds with its 95 % bootstrap
-    band, and the paper's points. Returns the figure."""
+def plot_means(found: dict, warmup: int, env_id: str, out: Path, paper: Paper):
+    """``<s>_success``: per algorithm and protocol the mean over seeds with its 95 % bootstrap
+    band, and the ``paper``'s points. Returns the figure."""
     from sb3_hrl2e.zoo.plots import draw_mean
 
     fig, (axes,) = _figure(len(PROTOCOLS))
@@ -290,16 +340,17 @@ def plot_means(found: dict, warmup: int, env_id: str, out: Path):
                 steps, rates, seeds = means[(algo, protocol)]
                 draw_mean(ax, steps, rates, f"{ROWS[algo][0]} ({_seeds(seeds)})", ci=True, limits=(0, 1),
                           color=colour(algo))
-        _papers_points(ax, {ROWS[algo][1] for algo, _ in means})
-    _success_axes(fig, axes, env_id, "Fig. 3(a), mean over seeds and its 95% bootstrap CI,")
-    _save(fig, out, "fig3a_success")
+        _papers_points(ax, {ROWS[algo][1] for algo, _ in means}, paper)
+    _success_axes(fig, axes, env_id, f"{paper.figure}, mean over seeds and its 95% bootstrap CI,")
+    _save(fig, out, f"{paper.key}_success")
     return fig
 
 
-def plot_returns(returns: dict[tuple[str, int], np.ndarray], env_id: str, out: Path, smooth: int = 1):
-    """``fig3c_return``: Fig. 3(c), per algorithm the mean training episode return over seeds
-    against episodes (over the episodes every seed reached), with its 95 % bootstrap band; each run
-    first averaged over ``smooth`` episodes (a trailing window; 1: as recorded). Returns the figure."""
+def plot_returns(returns: dict[tuple[str, int], np.ndarray], env_id: str, out: Path, paper: Paper, smooth: int = 1):
+    """``<r>_return``: the ``paper``'s panel of the training episode return (Fig. 3(c) or 3(d)), per
+    algorithm the mean over seeds against episodes (over the episodes every seed reached), with its
+    95 % bootstrap band; each run first averaged over ``smooth`` episodes (a trailing window; 1: as
+    recorded). Returns the figure."""
     from sb3_hrl2e.zoo.plots import draw_mean
 
     if smooth < 1:
@@ -319,35 +370,35 @@ def plot_returns(returns: dict[tuple[str, int], np.ndarray], env_id: str, out: P
     ax.set_ylabel("episode return" + (f" (mean of the last {smooth} episodes)" if smooth > 1 else ""))
     ax.grid(alpha=0.3)
     ax.legend(loc="lower right", fontsize=7, title="mean over seeds, 95% bootstrap CI", title_fontsize=7)
-    ax.set_title(f"Fig. 3(c): training episode return\non {env_id}")
-    _save(fig, out, "fig3c_return")
+    ax.set_title(f"{paper.returns_figure}: training episode return\non {env_id}")
+    _save(fig, out, f"{paper.returns_key}_return")
     return fig
 
 
-def papers_curve(algo: str) -> dict[int, float]:
-    """The paper's Fig. 3(a) points an algorithm is compared with (the authors' code: HRL2E's)."""
-    return PAPER_FIG3A[ROWS[algo][1]]
+def papers_curve(algo: str, paper: Paper) -> dict[int, float]:
+    """The ``paper``'s points an algorithm is compared with (the authors' code: HRL2E's)."""
+    return paper.points[ROWS[algo][1]]
 
 
-def at_papers_points(found: dict, warmup: int) -> dict[tuple[str, int, str, int], Optional[float]]:
+def at_papers_points(found: dict, warmup: int, paper: Paper) -> dict[tuple[str, int, str, int], Optional[float]]:
     """(algo, seed, protocol, steps after the warm-up) -> our success rate at each of the paper's
     points (``None``: not reached), for every curve in ``found``."""
     points = {}
     for (algo, seed), per_protocol in sorted(found.items()):
         for protocol, (steps, rates) in per_protocol.items():
             at = dict(zip(steps.tolist(), rates.tolist()))
-            for x in papers_curve(algo):
+            for x in papers_curve(algo, paper):
                 points[(algo, seed, protocol, x)] = at.get(x + warmup)
     return points
 
 
-def comparison(found: dict, warmup: int, out: Path) -> None:
-    """``comparison.csv``: our success rate at each of the paper's points (empty: not reached)."""
+def comparison(found: dict, warmup: int, out: Path, paper: Paper) -> None:
+    """``comparison.csv``: our success rate at each of the ``paper``'s points (empty: not reached)."""
     with open(out / "comparison.csv", "w", newline="") as f:
         writer = csv.writer(f)
-        writer.writerow(["algo", "seed", "protocol", "steps_after_warmup", "env_steps", "paper_fig3a", "ours"])
-        for (algo, seed, protocol, x), ours in at_papers_points(found, warmup).items():
-            writer.writerow([algo, seed, protocol, x, x + warmup, papers_curve(algo)[x], _cell(ours)])
+        writer.writerow(["algo", "seed", "protocol", "steps_after_warmup", "env_steps", f"paper_{paper.key}", "ours"])
+        for (algo, seed, protocol, x), ours in at_papers_points(found, warmup, paper).items():
+            writer.writerow([algo, seed, protocol, x, x + warmup, papers_curve(algo, paper)[x], _cell(ours)])
     print(f"wrote {out}/comparison.csv")
 
 
@@ -356,21 +407,21 @@ def _markdown(header: list[str], rows: list[list[str]]) -> str:
     return "\n".join(lines + ["| " + " | ".join(cells) + " |" for cells in rows]) + "\n"
 
 
-def table(found: dict, warmup: int, out: Path) -> None:
-    """``comparison.md``: the paper's points in rows, each (seed, protocol) of ours in a column;
+def table(found: dict, warmup: int, out: Path, paper: Paper) -> None:
+    """``comparison.md``: the ``paper``'s points in rows, each (seed, protocol) of ours in a column;
     "not reached" past a run's last evaluation, "-" where the algorithm has no run of that seed. The
     authors' code and the earlier preset get rows of their own after the paper's algorithms."""
-    points = at_papers_points(found, warmup)
+    points = at_papers_points(found, warmup, paper)
     columns = sorted({(seed, protocol) for _, seed, protocol, _ in points}, key=lambda c: (c[0], PROTOCOLS.index(c[1])))
-    header = ["algo", "steps after the warm-up", "env steps", "paper, Fig. 3(a)"]
+    header = ["algo", "steps after the warm-up", "env steps", f"paper, {paper.figure}"]
     header += [f"seed {seed}, `{protocol}`" for seed, protocol in columns]
     rows = []
     ran = {algo for algo, _ in found}
     for algo, (name, _) in ROWS.items():
         if algo not in ran:
             continue
-        for x, paper in papers_curve(algo).items():
-            cells = [name, f"{x // 1000}k", f"{(x + warmup) // 1000}k", f"{paper:.2f}"]
+        for x, rate in papers_curve(algo, paper).items():
+            cells = [name, f"{x // 1000}k", f"{(x + warmup) // 1000}k", f"{rate:.2f}"]
             for seed, protocol in columns:
                 key = (algo, seed, protocol, x)
                 cells.append("-" if key not in points else "not reached" if points[key] is None else f"{points[key]:.2f}")
@@ -379,15 +430,17 @@ def table(found: dict, warmup: int, out: Path) -> None:
     print(f"wrote {out}/comparison.md")
 
 
-STATISTICS_COLUMNS = ("algo", "protocol", "steps_after_warmup", "env_steps", "paper_fig3a", "n_seeds", "seeds_run", "mean",
-                      "mean_ci_low", "mean_ci_high", "iqm", "iqm_ci_low", "iqm_ci_high", "p_hrl2e_better", "p_ci_low", "p_ci_high")
+def statistics_columns(paper: Paper) -> tuple[str, ...]:
+    """The columns of ``statistics.csv``; ``paper_<s>`` is the ``paper``'s success rate at the point."""
+    return ("algo", "protocol", "steps_after_warmup", "env_steps", f"paper_{paper.key}", "n_seeds", "seeds_run", "mean",
+            "mean_ci_low", "mean_ci_high", "iqm", "iqm_ci_low", "iqm_ci_high", "p_hrl2e_better", "p_ci_low", "p_ci_high")
 
 
-def statistics(found: dict, warmup: int) -> list[dict]:
-    """Per algorithm (but the earlier preset's), protocol and paper's point: :data:`STATISTICS_COLUMNS`
+def statistics(found: dict, warmup: int, paper: Paper) -> list[dict]:
+    """Per algorithm (but the earlier preset's), protocol and ``paper``'s point: :func:`statistics_columns`
     over the seeds that reached the point (``n_seeds`` of the ``seeds_run``; None where none did), and
     P(HRL2E > algorithm) against HRL2E's seeds there (None for HRL2E itself, or where either has none)."""
-    points = at_papers_points(found, warmup)
+    points = at_papers_points(found, warmup, paper)
     scores: dict[tuple[str, str, int], list[float]] = {}
     for (algo, _, protocol, x), rate in points.items():
         if not is_earlier(algo):
@@ -396,32 +449,32 @@ def statistics(found: dict, warmup: int) -> list[dict]:
     rows = []
     for algo in ROWS:
         for protocol in PROTOCOLS:
-            for x, paper in papers_curve(algo).items():
+            for x, rate in papers_curve(algo, paper).items():
                 if (algo, protocol, x) not in scores:
                     continue
                 ours, hrl2e = scores[(algo, protocol, x)], scores.get(("hrl2e", protocol, x), [])
                 mean = mean_estimate(ours) if ours else (None,) * 3
                 iqm = iqm_estimate(ours) if ours else (None,) * 3
                 better = improvement_estimate(hrl2e, ours) if ours and hrl2e and algo != "hrl2e" else (None,) * 3
-                rows.append(dict(zip(STATISTICS_COLUMNS, (algo, protocol, x, x + warmup, paper, len(ours),
+                rows.append(dict(zip(statistics_columns(paper), (algo, protocol, x, x + warmup, rate, len(ours),
                                                           seeds_run[(algo, protocol)], *mean, *iqm, *better))))
     return rows
 
 
-def statistics_table(found: dict, warmup: int, out: Path) -> None:
+def statistics_table(found: dict, warmup: int, out: Path, paper: Paper) -> None:
     """``statistics.csv`` (:func:`statistics`; empty cells for None) and ``statistics.md``."""
-    rows = statistics(found, warmup)
+    rows = statistics(found, warmup, paper)
     with open(out / "statistics.csv", "w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=STATISTICS_COLUMNS)
+        writer = csv.DictWriter(f, fieldnames=statistics_columns(paper))
         writer.writeheader()
         writer.writerows({key: "" if value is None else value for key, value in row.items()} for row in rows)
 
     def interval(row: dict, name: str, low: str, high: str) -> str:
         return "-" if row[name] is None else f"{row[name]:.2f} [{row[low]:.2f}, {row[high]:.2f}]"
 
-    header = ["algo", "protocol", "steps after the warm-up", "paper, Fig. 3(a)", "seeds", "mean [95% CI]", "IQM [95% CI]",
+    header = ["algo", "protocol", "steps after the warm-up", f"paper, {paper.figure}", "seeds", "mean [95% CI]", "IQM [95% CI]",
               "P(HRL2E > algo) [95% CI]"]
-    cells = [[ROWS[r["algo"]][0], f"`{r['protocol']}`", f"{r['steps_after_warmup'] // 1000}k", f"{r['paper_fig3a']:.2f}",
+    cells = [[ROWS[r["algo"]][0], f"`{r['protocol']}`", f"{r['steps_after_warmup'] // 1000}k", f"{r[f'paper_{paper.key}']:.2f}",
               f"{r['n_seeds']} of {r['seeds_run']}", interval(r, "mean", "mean_ci_low", "mean_ci_high"),
               interval(r, "iqm", "iqm_ci_low", "iqm_ci_high"), interval(r, "p_hrl2e_better", "p_ci_low", "p_ci_high")]
              for r in rows]
@@ -493,11 +546,17 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("-f", "--folder", type=Path, help="a zoo log folder whose runs to collect (default: none, only redraw)")
     parser.add_argument("--env", default="AntMazeHRL2E")
+    parser.add_argument("--paper", choices=sorted(PAPERS),
+                        help="the paper's panel to compare with (default: the task's, fig3a for AntMazeHRL2E, fig3b for AntPush)")
     parser.add_argument("--algos", nargs="+", default=["hrl2e", "hiro"])
     parser.add_argument("--out", type=Path, default=Path("docs/results/fig3"))
     parser.add_argument("--smooth", type=int, default=1, help="Fig. 3(c): average each run's returns over this many episodes")
     args = parser.parse_args()
     env_id = envs.resolve_env_id(args.env)
+    try:
+        paper = paper_for(env_id, args.paper)
+    except ValueError as error:
+        parser.error(str(error))
     args.out.mkdir(parents=True, exist_ok=True)
     if args.folder:
         for algo in args.algos:
@@ -505,16 +564,16 @@ def main() -> None:
                 collect(run, algo, args.out)
     warmup = int(register.entry_for(register.load_config(register.config_path("hrl2e")), env_id)["learning_starts"])
     found = curves(args.out)
-    plot_means(found, warmup, env_id, args.out)
-    plot_seeds(found, warmup, env_id, args.out)
-    comparison(found, warmup, args.out)
-    table(found, warmup, args.out)
-    statistics_table(found, warmup, args.out)
+    plot_means(found, warmup, env_id, args.out, paper)
+    plot_seeds(found, warmup, env_id, args.out, paper)
+    comparison(found, warmup, args.out, paper)
+    table(found, warmup, args.out, paper)
+    statistics_table(found, warmup, args.out, paper)
     first_success_table(found, warmup, args.out)
     refresh_pages(args.out)
     returns = episodes(args.out)
     if returns:
-        plot_returns(returns, env_id, args.out, args.smooth)
+        plot_returns(returns, env_id, args.out, paper, args.smooth)
 
 
 if __name__ == "__main__":

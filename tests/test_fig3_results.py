@@ -2,6 +2,7 @@
 
 import csv
 import importlib.util
+import sys
 from collections import OrderedDict
 from pathlib import Path
 
@@ -43,12 +44,12 @@ def test_table_puts_each_seed_and_protocol_at_the_papers_points(tmp_path):
     assert set(found) == {("hrl2e", 2), ("hrl2e-earlier", 0)}
     assert set(found[("hrl2e-earlier", 0)]) == {"hrl2e"}
 
-    fig3.table(found, WARMUP, tmp_path)
+    fig3.table(found, WARMUP, tmp_path, fig3.PAPERS["fig3a"])
     lines = (tmp_path / "comparison.md").read_text().splitlines()
     assert lines[0] == ("| algo | steps after the warm-up | env steps | paper, Fig. 3(a) | seed 0, `hrl2e` | seed 2, `hrl2e` | "
                         "seed 2, `authors-replan` |")
     rows = {(line.split(" | ")[0], line.split(" | ")[1]): line for line in lines[2:]}
-    assert len(lines) == 2 + 2 * len(fig3.PAPER_FIG3A["hrl2e"])  # HRL2E's points, twice: no HIRO run
+    assert len(lines) == 2 + 2 * len(fig3.PAPERS["fig3a"].points["hrl2e"])  # HRL2E's points, twice: no HIRO run
     assert rows[("| HRL2E", "70k")] == "| HRL2E | 70k | 170k | 0.00 | - | 0.00 | 0.05 |"
     assert rows[("| HRL2E", "140k")] == "| HRL2E | 140k | 240k | 0.15 | - | 0.25 | 0.40 |"
     assert rows[("| HRL2E", "210k")] == "| HRL2E | 210k | 310k | 0.51 | - | not reached | not reached |"
@@ -60,7 +61,7 @@ def test_table_marks_an_algorithm_without_that_seed(tmp_path):
     fig3 = _script()
     _write(tmp_path / "hrl2e_seed2.csv", [(240_000, 0.5, 0.5, -1.0, 2.0)])
     _write(tmp_path / "hiro_seed1.csv", [(240_000, 0.0, 0.1, -1.0, 2.0)])
-    fig3.table(fig3.curves(tmp_path), WARMUP, tmp_path)
+    fig3.table(fig3.curves(tmp_path), WARMUP, tmp_path, fig3.PAPERS["fig3a"])
     rows = (tmp_path / "comparison.md").read_text().splitlines()
     assert "| HIRO | 140k | 240k | 0.00 | 0.00 | 0.10 | - | - |" in rows
     assert "| HRL2E | 140k | 240k | 0.15 | - | - | 0.50 | 0.50 |" in rows
@@ -74,9 +75,9 @@ def test_table_gives_the_authors_code_rows_of_its_own_at_hrl2es_points(tmp_path)
     (tmp_path / "authors-code_seed1.csv").write_text("step,success_authors_replan\n" + "\n".join(rows) + "\n")
     found = fig3.curves(tmp_path)
     assert set(found[("authors-code", 1)]) == {"authors-replan"}
-    fig3.table(found, WARMUP, tmp_path)
+    fig3.table(found, WARMUP, tmp_path, fig3.PAPERS["fig3a"])
     lines = (tmp_path / "comparison.md").read_text().splitlines()
-    assert len(lines) == 2 + 2 * len(fig3.PAPER_FIG3A["hrl2e"])
+    assert len(lines) == 2 + 2 * len(fig3.PAPERS["fig3a"].points["hrl2e"])
     assert "| HRL2E | 140k | 240k | 0.15 | 0.20 | 0.10 |" in lines
     # their evaluate() is the authors-replan protocol only: the hrl2e column is empty
     assert "| HRL2E, the authors' code | 140k | 240k | 0.15 | - | 0.35 |" in lines
@@ -102,7 +103,7 @@ def test_statistics_over_seeds_at_the_papers_points(tmp_path):
     _seeds(tmp_path, "hiro", {1: [0.0, 0.0, 0.0], 2: [0.0, 0.25, 0.25]})
     _seeds(tmp_path, "hiro-earlier", {0: [1.0, 1.0, 1.0]})  # left out of every number over seeds
     found = fig3.curves(tmp_path)
-    rows = {(r["algo"], r["protocol"], r["steps_after_warmup"]): r for r in fig3.statistics(found, WARMUP)}
+    rows = {(r["algo"], r["protocol"], r["steps_after_warmup"]): r for r in fig3.statistics(found, WARMUP, fig3.PAPERS["fig3a"])}
     assert {algo for algo, _, _ in rows} == {"hrl2e", "hiro"}
     hrl2e = rows[("hrl2e", "hrl2e", 140_000)]
     assert (hrl2e["n_seeds"], hrl2e["seeds_run"], hrl2e["paper_fig3a"]) == (3, 3, 0.15)
@@ -116,7 +117,7 @@ def test_statistics_over_seeds_at_the_papers_points(tmp_path):
     assert hiro["p_hrl2e_better"] == pytest.approx(5.5 / 6) and hiro["p_ci_high"] == 1.0
     assert rows[("hiro", "hrl2e", 280_000)]["n_seeds"] == 0 and rows[("hiro", "hrl2e", 280_000)]["mean"] is None
 
-    fig3.statistics_table(found, WARMUP, tmp_path)
+    fig3.statistics_table(found, WARMUP, tmp_path, fig3.PAPERS["fig3a"])
     lines = (tmp_path / "statistics.md").read_text().splitlines()
     assert lines[0] == ("| algo | protocol | steps after the warm-up | paper, Fig. 3(a) | seeds | mean [95% CI] | IQM [95% CI] | "
                         "P(HRL2E > algo) [95% CI] |")
@@ -125,7 +126,7 @@ def test_statistics_over_seeds_at_the_papers_points(tmp_path):
                for line in lines)
     assert "| HIRO | `hrl2e` | 280k | 0.15 | 0 of 2 | - | - | - |" in lines
     with open(tmp_path / "statistics.csv") as f:
-        assert list(next(csv.DictReader(f))) == list(fig3.STATISTICS_COLUMNS)
+        assert list(next(csv.DictReader(f))) == list(fig3.statistics_columns(fig3.PAPERS["fig3a"]))
 
 
 def test_first_success_per_seed_after_the_warmup(tmp_path):
@@ -148,14 +149,14 @@ def test_fig3a_draws_the_mean_and_band_over_the_evaluations_every_seed_reached(t
     fig3 = _script()
     _seeds(tmp_path, "hrl2e", {1: [0.0, 0.25, 0.5], 2: [0.0, 0.5], 3: [0.0, 1.0, 1.0]})
     _seeds(tmp_path, "hrl2e-earlier", {0: [1.0, 1.0, 1.0]})
-    fig = fig3.plot_means(fig3.curves(tmp_path), WARMUP, "hrl2e/AntMazeHRL2E-v0", tmp_path)
+    fig = fig3.plot_means(fig3.curves(tmp_path), WARMUP, "hrl2e/AntMazeHRL2E-v0", tmp_path, fig3.PAPERS["fig3a"])
     hrl2e_panel = fig.axes[0]
     mean, *paper = hrl2e_panel.get_lines()
     assert mean.get_label() == "HRL2E (seeds 1, 2, 3)" and paper[0].get_label() == "paper, HRL2E (mean of 5)"
     np.testing.assert_allclose(mean.get_xdata(), [70_000, 140_000])  # seed 2 stops at 140k
     np.testing.assert_allclose(mean.get_ydata(), [0.0, 1.75 / 3])
     assert (tmp_path / "fig3a_success.png").is_file() and (tmp_path / "fig3a_success.svg").is_file()
-    seeds = fig3.plot_seeds(fig3.curves(tmp_path), WARMUP, "hrl2e/AntMazeHRL2E-v0", tmp_path)
+    seeds = fig3.plot_seeds(fig3.curves(tmp_path), WARMUP, "hrl2e/AntMazeHRL2E-v0", tmp_path, fig3.PAPERS["fig3a"])
     assert "HRL2E seed 0 (earlier preset)" in [line.get_label() for line in seeds.axes[0].get_lines()]
 
 
@@ -182,15 +183,15 @@ def test_collect_writes_the_training_episodes_and_fig3c_draws_their_mean(tmp_pat
                                        ["3", "250", "-6.0", "100", "0"]]
     assert set(fig3.curves(out)) == {("hrl2e", 1), ("hrl2e", 2)}  # the episodes are no curve
     returns = fig3.episodes(out)
-    (line,) = fig3.plot_returns(returns, "hrl2e/AntMazeHRL2E-v0", out).axes[0].get_lines()
+    (line,) = fig3.plot_returns(returns, "hrl2e/AntMazeHRL2E-v0", out, fig3.PAPERS["fig3a"]).axes[0].get_lines()
     np.testing.assert_allclose(line.get_xdata(), [1, 2])  # the episodes both seeds reached
     np.testing.assert_allclose(line.get_ydata(), [-15.0, -6.0])
-    (line,) = fig3.plot_returns(returns, "hrl2e/AntMazeHRL2E-v0", out, smooth=2).axes[0].get_lines()
+    (line,) = fig3.plot_returns(returns, "hrl2e/AntMazeHRL2E-v0", out, fig3.PAPERS["fig3a"], smooth=2).axes[0].get_lines()
     np.testing.assert_allclose(line.get_xdata(), [2])
     np.testing.assert_allclose(line.get_ydata(), [-10.5])  # seed 1: -7 and -5, seed 2: -14
     assert (out / "fig3c_return.png").is_file()
     with pytest.raises(ValueError, match="--smooth must be a number of episodes >= 1"):
-        fig3.plot_returns(returns, "hrl2e/AntMazeHRL2E-v0", out, smooth=0)
+        fig3.plot_returns(returns, "hrl2e/AntMazeHRL2E-v0", out, fig3.PAPERS["fig3a"], smooth=0)
 
 
 def test_collect_adds_the_blocks_columns_only_for_a_task_with_a_block(tmp_path):
@@ -212,6 +213,65 @@ def test_collect_adds_the_blocks_columns_only_for_a_task_with_a_block(tmp_path):
     assert rows[1:] == [["100000", "0.0", "", "-1.0", "3.0", "0.03", "0.0"], ["110000", "0.5", "", "-1.0", "3.0", "4.0", "0.5"]]
     assert np.load(out / "hrl2e_seed2_evaluations.npz")["block_moved"].tolist() == [[False, False], [True, False]]
     assert set(fig3.curves(out)) == {("hrl2e", 1), ("hrl2e", 2)}
+
+
+def test_the_papers_points_are_those_of_the_tasks_panel():
+    fig3 = _script()
+    assert fig3.paper_for("hrl2e/AntMazeHRL2E-v0") is fig3.PAPERS["fig3a"]
+    push = fig3.paper_for("hrl2e/AntPush-v0")
+    assert (push.key, push.figure, push.returns_key, push.returns_figure) == ("fig3b", "Fig. 3(b)", "fig3d", "Fig. 3(d)")
+    assert push.points["hrl2e"] == {210_000: 0.01, 280_000: 0.08, 350_000: 0.18, 420_000: 0.23}
+    assert push.points["hiro"] == {210_000: 0.0, 280_000: 0.0, 350_000: 0.0, 420_000: 0.0, 560_000: 0.10}
+    assert set(push.points["hac"].values()) == {0.04}  # "at most 0.04 throughout"
+    assert fig3.paper_for("hrl2e/AntPush-v0", "fig3a") is fig3.PAPERS["fig3a"]
+    with pytest.raises(ValueError, match=r"no success panel of hrl2e/AntMaze-v0 .*pass --paper, one of \['fig3a', 'fig3b'\]"):
+        fig3.paper_for("hrl2e/AntMaze-v0")
+    with pytest.raises(ValueError, match=r"unknown paper panel 'fig3e': expected one of \['fig3a', 'fig3b'\]"):
+        fig3.paper_for("hrl2e/AntPush-v0", "fig3e")
+
+
+def test_the_figure_and_tables_switch_to_the_panel_given(tmp_path):
+    fig3 = _script()
+    _seeds(tmp_path, "hiro", {0: [0.0, 0.0, 0.05]})  # 70k, 140k and 210k after the warm-up
+    found = fig3.curves(tmp_path)
+    fig3.table(found, WARMUP, tmp_path, fig3.PAPERS["fig3b"])
+    lines = (tmp_path / "comparison.md").read_text().splitlines()
+    assert lines[0] == "| algo | steps after the warm-up | env steps | paper, Fig. 3(b) | seed 0, `hrl2e` | seed 0, `authors-replan` |"
+    assert lines[2:] == ["| HIRO | 210k | 310k | 0.00 | 0.05 | 0.05 |", "| HIRO | 280k | 380k | 0.00 | not reached | not reached |",
+                         "| HIRO | 350k | 450k | 0.00 | not reached | not reached |", "| HIRO | 420k | 520k | 0.00 | not reached | not reached |",
+                         "| HIRO | 560k | 660k | 0.10 | not reached | not reached |"]
+    fig = fig3.plot_means(found, WARMUP, "hrl2e/AntPush-v0", tmp_path, fig3.PAPERS["fig3b"])
+    _, paper = fig.axes[0].get_lines()
+    assert paper.get_label() == "paper, HIRO (mean of 5)"
+    np.testing.assert_allclose(paper.get_xdata(), [210_000, 280_000, 350_000, 420_000, 560_000])
+    np.testing.assert_allclose(paper.get_ydata(), [0.0, 0.0, 0.0, 0.0, 0.10])
+    assert fig._suptitle.get_text().startswith("Fig. 3(b), mean over seeds")
+    assert (tmp_path / "fig3b_success.png").is_file() and not (tmp_path / "fig3a_success.png").exists()
+
+
+def _main(monkeypatch, *argv):
+    monkeypatch.setattr(sys, "argv", ["fig3_results.py", *argv])
+    _script().main()
+
+
+def test_antpush_draws_into_a_folder_of_its_own_empty_or_partial(tmp_path, monkeypatch, capsys):
+    out = tmp_path / "antpush"
+    _main(monkeypatch, "--env", "AntPush", "--out", str(out))  # nothing collected yet
+    assert {p.name for p in out.glob("*.png")} == {"fig3b_success.png", "fig3b_seeds.png"}
+    with open(out / "statistics.csv") as f:
+        assert "paper_fig3b" in next(csv.reader(f))
+    _write(out / "hrl2e_seed0.csv", [(310_000, 0.05, 0.1, -1.0, 9.0), (380_000, 0.1, 0.2, -1.0, 8.0)])
+    (out / "hrl2e_seed0_episodes.csv").write_text("episode,end_step,return,length,success\n1,1000,-20.0,1000,0\n")
+    _main(monkeypatch, "--env", "AntPush", "--out", str(out))
+    assert {p.name for p in out.glob("*.png")} == {"fig3b_success.png", "fig3b_seeds.png", "fig3d_return.png"}
+    comparison = (out / "comparison.md").read_text().splitlines()
+    assert "| HRL2E | 210k | 310k | 0.01 | 0.05 | 0.10 |" in comparison
+    assert "| HRL2E | 420k | 520k | 0.23 | not reached | not reached |" in comparison
+    assert "| HRL2E | `authors-replan` | 280k | 0.08 | 1 of 1 | 0.20 [0.20, 0.20] | 0.20 [0.20, 0.20] | - |" in (
+        out / "statistics.md").read_text().splitlines()
+    with pytest.raises(SystemExit):
+        _main(monkeypatch, "--env", "AntMaze", "--out", str(tmp_path / "maze"))  # HIRO's maze: no panel of the paper
+    assert "the paper has no success panel of hrl2e/AntMaze-v0" in capsys.readouterr().err
 
 
 def test_the_pages_get_the_new_tables_and_keep_their_text(tmp_path, capsys):
