@@ -21,8 +21,11 @@ the share of episodes in which it left its cell), its evaluations, ``<algo>_seed
 Monitor file, ``<algo>_seed<N>_episodes.csv`` with ``episode,end_step,return,length,success``
 (all joined across ``-i`` continuations, :mod:`sb3_hrl2e.zoo.runs`). Results of other code collected by
 hand (``authors-code_seed<N>.csv``: ``step,success_authors_replan``, their ``evaluate()``) are drawn
-too. Runs of the earlier preset (code 6326ba2) are filed as ``<algo>-earlier_seed<N>...``: they are
-drawn and tabulated per seed, labelled, and left out of every figure and number over seeds.
+too. Runs of the earlier preset (code 6326ba2), and round D's run of the authors' loop from a random
+start (``authors-code-earlier_seed1.csv``), are filed as ``<algo>-earlier_seed<N>...``: they are drawn
+and tabulated per seed, labelled, and left out of every figure and number over seeds. Runs that
+start from another seed's networks (``<algo>_init<I>_seed<N>...``) are left to
+``scripts/crossing_results.py``.
 
 Redrawing, x = steps after the random warm-up (the paper's axis; the warm-up is the zoo entry's
 ``learning_starts``):
@@ -104,9 +107,14 @@ EARLIER = "-earlier"
 #: the authors' own training loop on our env: compared with our HRL2E
 AUTHORS_CODE = "authors-code"
 #: per algorithm with curves, in the tables' order: its name in the tables and the algorithm whose
-#: paper curve it is compared with
+#: paper curve it is compared with; ``authors-code-earlier`` is round D's run of their loop, shorter
+#: and from a random start (not their runs' start), kept apart as the earlier preset's runs are
 ROWS = ({algo: (algo.upper(), algo) for algo in ALGOS} | {AUTHORS_CODE: ("HRL2E, the authors' code", "hrl2e")}
-        | {f"{algo}{EARLIER}": (f"{algo.upper()}, earlier preset", algo) for algo in ("hrl2e", "hiro")})
+        | {f"{algo}{EARLIER}": (f"{algo.upper()}, earlier preset", algo) for algo in ("hrl2e", "hiro")}
+        | {f"{AUTHORS_CODE}{EARLIER}": ("HRL2E, the authors' code, earlier run (random start)", "hrl2e")})
+#: the algorithm part of the names of runs that start from another seed's networks (``init_seed``,
+#: issue 39's crossing runs, ``hrl2e_init1_seed0.csv``): drawn by scripts/crossing_results.py, not here
+CROSSING = re.compile(r"(.+)_init(\d+)")
 COLOURS = {"hrl2e": "tab:red", "hiro": "tab:blue", "hac": "tab:purple", AUTHORS_CODE: "tab:green"}
 EPISODE_COLUMNS = ("episode", "end_step", "return", "length", "success")
 #: the columns of a run's ``<algo>_seed<N>.csv``
@@ -124,12 +132,13 @@ PAGE_TABLES = {
 }
 
 
-def collect(run: Path, algo: str, out: Path) -> str:
-    """Write the CSVs and the evaluations of one run under ``out``; returns its name ``<algo>_seed<N>``."""
+def collect(run: Path, algo: str, out: Path, name: Optional[str] = None) -> str:
+    """Write the CSVs and the evaluations of one run under ``out`` as ``name`` (default
+    ``<algo>_seed<N>``, N its ``--seed``); returns the name."""
     seed = seed_of(run)
     if seed is None:
         raise ValueError(f"{run} has no <env>/args.yml to read its seed from")
-    name = f"{algo}_seed{seed}"
+    name = name or f"{algo}_seed{seed}"
     histories = {}
     for protocol in PROTOCOLS:
         try:
@@ -213,7 +222,7 @@ def curves(out: Path) -> dict[tuple[str, int], dict[str, tuple[np.ndarray, np.nd
     found = {}
     for path in sorted(out.glob("*_seed*.csv")):
         match = re.fullmatch(r"(.+)_seed(\d+)\.csv", path.name)
-        if match is None:  # <name>_train.csv: training statistics (scripts/fig3_diagnostics.py)
+        if match is None or CROSSING.fullmatch(match.group(1)):  # <name>_train.csv (fig3_diagnostics.py), crossing runs
             continue
         with open(path) as f:
             rows = list(csv.DictReader(f))
@@ -235,6 +244,8 @@ def episodes(out: Path) -> dict[tuple[str, int], np.ndarray]:
     found = {}
     for path in sorted(out.glob("*_seed*_episodes.csv")):
         match = re.fullmatch(r"(.+)_seed(\d+)_episodes\.csv", path.name)
+        if CROSSING.fullmatch(match.group(1)):
+            continue
         with open(path) as f:
             found[(match.group(1), int(match.group(2)))] = np.array([float(row["return"]) for row in csv.DictReader(f)])
     return found
@@ -246,13 +257,13 @@ def is_earlier(algo: str) -> bool:
 
 
 def label(algo: str, seed: int) -> str:
-    if algo == AUTHORS_CODE:
-        return f"the authors' code, seed {seed}"
+    if algo.removesuffix(EARLIER) == AUTHORS_CODE:
+        return f"the authors' code, seed {seed}" + (" (earlier run, random start)" if is_earlier(algo) else "")
     return f"{algo.removesuffix(EARLIER).upper()} seed {seed}" + (" (earlier preset)" if is_earlier(algo) else "")
 
 
 def colour(algo: str) -> str:
-    return COLOURS.get(algo if algo == AUTHORS_CODE else ROWS.get(algo, ("", algo))[1], "k")
+    return COLOURS.get(AUTHORS_CODE if algo.removesuffix(EARLIER) == AUTHORS_CODE else ROWS.get(algo, ("", algo))[1], "k")
 
 
 def _seeds(seeds: list[int]) -> str:
@@ -517,14 +528,15 @@ def first_success_table(found: dict, warmup: int, out: Path) -> None:
     print(f"wrote {out}/first_success.csv and first_success.md")
 
 
-def refresh_pages(out: Path) -> None:
-    """Replace each of :data:`PAGE_TABLES` in the :data:`PAGES` of ``out`` that show it (the lines
+def refresh_pages(out: Path, tables: dict[str, str] = PAGE_TABLES) -> None:
+    """Replace each of ``tables`` (default :data:`PAGE_TABLES`: file name -> the start of its header
+    line) in the :data:`PAGES` of ``out`` that show it (the lines
     from its header to the next line that is not a table row) by the file just redrawn; a table
     that no page shows is told on stdout, and the pages are otherwise kept."""
     pages = {name: (out / name).read_text().splitlines() for name in PAGES if (out / name).is_file()}
     if not pages:
         return
-    for table, header in PAGE_TABLES.items():
+    for table, header in tables.items():
         shown = False
         for lines in pages.values():
             start = next((i for i, line in enumerate(lines) if line.startswith(header)), None)

@@ -297,3 +297,19 @@ def test_the_pages_get_the_new_tables_and_keep_their_text(tmp_path, capsys):
     fig3.refresh_pages(tmp_path)
     assert ("no page of " + str(tmp_path) + " (README.md) has a table starting '| algo | steps after the warm-up | env steps |': "
             "comparison.md not copied in") in capsys.readouterr().out
+
+
+def test_round_ds_run_of_the_authors_loop_is_kept_apart_as_an_earlier_run(tmp_path):
+    """Its random start is not their runs' start: drawn and tabulated per seed, out of the statistics."""
+    fig3 = _script()
+    (tmp_path / "authors-code-earlier_seed1.csv").write_text("step,success_authors_replan,wall_s\n240000,0.0,9\n")
+    (tmp_path / "authors-code_seed0.csv").write_text("step,success_authors_replan,wall_s\n240000,0.2,9\n")
+    found = fig3.curves(tmp_path)
+    assert set(found) == {("authors-code-earlier", 1), ("authors-code", 0)}
+    assert set(fig3.over_seeds(found, WARMUP)) == {("authors-code", "authors-replan")}
+    assert fig3.label("authors-code-earlier", 1) == "the authors' code, seed 1 (earlier run, random start)"
+    assert fig3.colour("authors-code-earlier") == fig3.colour("authors-code") == "tab:green"
+    assert {r["algo"] for r in fig3.statistics(found, WARMUP, fig3.PAPERS["fig3a"])} == {"authors-code"}
+    fig3.table(found, WARMUP, tmp_path, fig3.PAPERS["fig3a"])
+    rows = (tmp_path / "comparison.md").read_text().splitlines()
+    assert "| HRL2E, the authors' code, earlier run (random start) | 140k | 240k | 0.15 | - | 0.00 |" in rows

@@ -78,6 +78,16 @@ def seed_of(run: str | os.PathLike) -> Optional[int]:
     return None if seed is None else int(seed)
 
 
+def init_seed_of(run: str | os.PathLike) -> Optional[int]:
+    """The seed of a zoo run's initial networks: its ``init_seed`` hyperparameter (``-params
+    init_seed:I``, in ``<env name>/config.yml``), else its ``--seed``; None when it records neither."""
+    try:
+        init_seed = _zoo_yaml(run, "config.yml").get("init_seed")
+    except FileNotFoundError:
+        init_seed = None
+    return seed_of(run) if init_seed is None else int(init_seed)
+
+
 def _trained_agent(run: str | os.PathLike) -> Optional[Path]:
     """The agent ``run`` was continued from (the zoo's ``-i``, ``trained_agent`` in its ``args.yml``)."""
     try:
