@@ -16,7 +16,8 @@ mean_return,closest_distance`` (step = environment steps since the start, random
 return and closest distance are the episode means under the ``hrl2e`` protocol; an empty cell where
 a protocol was not evaluated) and, on a task with a movable block (AntPush), ``block_distance,
 block_moved_share`` (under ``hrl2e``: the block's mean distance from its start at the episodes' end,
-the share of episodes in which it left its cell), its evaluations, ``<algo>_seed<N>_evaluations.npz`` and
+the share of episodes in which it left its cell; the same two under ``authors-replan`` as
+``block_distance_authors_replan,block_moved_share_authors_replan``), its evaluations, ``<algo>_seed<N>_evaluations.npz`` and
 ``<algo>_seed<N>_evaluations_authors-replan.npz``, and its training episodes from the run's SB3
 Monitor file, ``<algo>_seed<N>_episodes.csv`` with ``episode,end_step,return,length,success``
 (all joined across ``-i`` continuations, :mod:`sb3_hrl2e.zoo.runs`). Results of other code collected by
@@ -122,6 +123,8 @@ CSV_COLUMNS = ("step", "success_hrl2e", "success_authors_replan", "mean_return",
 #: its further columns on a task with a movable block (AntPush): the mean over the episodes of the
 #: block's distance from its start at the episode's end, and the share of episodes it left its cell in
 BLOCK_COLUMNS = ("block_distance", "block_moved_share")
+#: the same two under the ``authors-replan`` protocol, where the run evaluated it
+REPLAN_BLOCK_COLUMNS = tuple(f"{column}_authors_replan" for column in BLOCK_COLUMNS)
 #: the pages of ``--out`` that show the tables: the results page and its round log
 PAGES = ("README.md", "rounds.md")
 #: the tables the pages show: the file each is redrawn in, and the start of its header line
@@ -159,20 +162,28 @@ def collect(run: Path, algo: str, out: Path, name: Optional[str] = None) -> str:
 
 def write_csv(path: Path, histories: dict[str, dict[str, np.ndarray]]) -> None:
     """``<name>.csv``: a row per evaluation under the ``hrl2e`` protocol (:data:`CSV_COLUMNS`), on a
-    task with a movable block also :data:`BLOCK_COLUMNS`."""
+    task with a movable block also :data:`BLOCK_COLUMNS` and, where the run evaluated ``authors-replan``,
+    :data:`REPLAN_BLOCK_COLUMNS` (empty at a step that protocol did not evaluate)."""
     main = histories["hrl2e"]
-    replan = histories.get("authors-replan")
-    replan_at = {} if replan is None else dict(zip(replan["timesteps"].tolist(), replan["successes"].mean(axis=1)))
-    block = "block_distances" in main
+    replan = histories.get("authors-replan", {"timesteps": np.zeros(0)})
+    replan_at = {step: i for i, step in enumerate(replan["timesteps"].tolist())}
+    block, replan_block = "block_distances" in main, "block_distances" in replan
+
+    def where_the_block_ended(history: dict, i: Optional[int]) -> list:
+        return ["", ""] if i is None else [_cell(history["block_distances"][i].mean(), 2), float(history["block_moved"][i].mean())]
+
     with open(path, "w", newline="") as f:
         writer = csv.writer(f)
-        writer.writerow(CSV_COLUMNS + (BLOCK_COLUMNS if block else ()))
+        writer.writerow(CSV_COLUMNS + (BLOCK_COLUMNS if block else ()) + (REPLAN_BLOCK_COLUMNS if replan_block else ()))
         for i, step in enumerate(main["timesteps"].tolist()):
             closest = main["closest_distances"][i].mean() if "closest_distances" in main else None
-            row = [int(step), float(main["successes"][i].mean()), _cell(replan_at.get(step)),
+            j = replan_at.get(step)
+            row = [int(step), float(main["successes"][i].mean()), "" if j is None else _cell(replan["successes"][j].mean()),
                    round(float(main["results"][i].mean()), 1), _cell(closest, 2)]
             if block:
-                row += [_cell(main["block_distances"][i].mean(), 2), float(main["block_moved"][i].mean())]
+                row += where_the_block_ended(main, i)
+            if replan_block:
+                row += where_the_block_ended(replan, j)
             writer.writerow(row)
 
 

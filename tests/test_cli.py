@@ -87,6 +87,20 @@ def test_evaluate_gives_the_success_rate_with_its_wilson_interval(saved_model, t
     assert interval["high"] == pytest.approx(1.96**2 / (2 + 1.96**2), abs=1e-3)  # k = 0: z^2 / (n + z^2)
 
 
+def test_evaluate_on_antpush_reports_where_the_block_ended(saved_model, tmp_path, capsys):
+    from sb3_hrl2e import HIRO
+
+    push = tmp_path / "hiro_antpush.zip"
+    HIRO("AntPush", policy_kwargs=dict(net_arch=[8]), buffer_size=100, seed=0).save(push)
+    cli_main(["evaluate", str(push), "--env", "AntPush", "-n", "2", "--max-episode-steps", "3", "--json", str(tmp_path / "p.json")])
+    assert ", out of its cell in 0 of 2 (written to" in capsys.readouterr().out
+    report = json.loads((tmp_path / "p.json").read_text())
+    assert report["block_moved"] == [False, False] and report["block_moved_share"] == 0.0
+    assert len(report["block_distances"]) == 2 and report["mean_block_distance"] < 0.05  # 3 steps: the ant is 4 away
+    cli_main(["evaluate", str(saved_model), "--env", "AntMaze", "-n", "1", "--max-episode-steps", "2", "--json", str(tmp_path / "m.json")])
+    assert "block_distances" not in json.loads((tmp_path / "m.json").read_text())  # no block in the maze
+
+
 def test_evaluate_errors_name_the_accepted_values(saved_model, tmp_path):
     with pytest.raises(SystemExit, match=r"'hac2'.*'hiro', 'hrl2e'"):
         cli_main(["evaluate", str(saved_model), "--algo", "hac2", "--env", "AntMaze"])

@@ -212,6 +212,15 @@ def test_collect_adds_the_blocks_columns_only_for_a_task_with_a_block(tmp_path):
     assert rows[0] == [*fig3.CSV_COLUMNS, "block_distance", "block_moved_share"]
     assert rows[1:] == [["100000", "0.0", "", "-1.0", "3.0", "0.03", "0.0"], ["110000", "0.5", "", "-1.0", "3.0", "4.0", "0.5"]]
     assert np.load(out / "hrl2e_seed2_evaluations.npz")["block_moved"].tolist() == [[False, False], [True, False]]
+    np.savez(push / "evaluations_authors-replan.npz", timesteps=np.array([110_000]), results=-np.ones((1, 2)),
+             successes=np.array([[True, True]]), block_distances=np.array([[6.0, 1.0]]), block_moved=np.array([[True, True]]))
+    fig3.collect(push, "hrl2e", out)  # authors-replan evaluated only the second step
+    with open(out / "hrl2e_seed2.csv") as f:
+        rows = list(csv.reader(f))
+    assert rows[0] == [*fig3.CSV_COLUMNS, "block_distance", "block_moved_share", "block_distance_authors_replan",
+                       "block_moved_share_authors_replan"]
+    assert rows[1:] == [["100000", "0.0", "", "-1.0", "3.0", "0.03", "0.0", "", ""],
+                        ["110000", "0.5", "1.0", "-1.0", "3.0", "4.0", "0.5", "3.5", "1.0"]]
     assert set(fig3.curves(out)) == {("hrl2e", 1), ("hrl2e", 2)}
 
 

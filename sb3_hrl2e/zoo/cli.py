@@ -121,7 +121,9 @@ def evaluate(path: str | os.PathLike, algo: Optional[str] = None, env: Optional[
     (:func:`sb3_hrl2e.zoo.metrics.success_interval`), and return over ``n_episodes`` under an
     evaluation ``protocol`` (:data:`sb3_hrl2e.common.evaluation.PROTOCOLS`; ``max_episode_steps``
     overrides its horizon); printed, written as JSON (default: ``<model>.evaluation.json``), and
-    returned as a dict."""
+    returned as a dict. On a task with a movable block (AntPush, AntFall) also where the block ended:
+    per episode ``block_distances`` (from its start) and ``block_moved`` (it left its cell), their
+    ``mean_block_distance`` and ``block_moved_share``."""
     from sb3_hrl2e.common.evaluation import evaluate_success, get_protocol, make_evaluation_env
     from sb3_hrl2e.common.progress import progress
     from sb3_hrl2e.zoo.metrics import CONFIDENCE, success_interval
@@ -144,12 +146,18 @@ def evaluate(path: str | os.PathLike, algo: Optional[str] = None, env: Optional[
         "success_interval": {"method": "wilson", "confidence": CONFIDENCE, "low": rate.low, "high": rate.high},
         "mean_return": result.mean_return, "successes": result.successes, "returns": result.returns, "lengths": result.lengths,
     }
+    block = ""
+    if result.block_distances:
+        report |= {"mean_block_distance": result.mean_block_distance, "block_moved_share": result.block_moved_share,
+                   "block_distances": result.block_distances, "block_moved": result.block_moved}
+        block = (f", the block {result.mean_block_distance:.2f} from its start on average, out of its cell in "
+                 f"{sum(result.block_moved)} of {n_episodes}")
     json_path = json_path or str(path.with_suffix(".evaluation.json"))
     with open(json_path, "w") as f:
         json.dump(report, f, indent=2)
     print(f"{algo} on {env}, {n_episodes} deterministic episodes of at most {horizon} steps ({protocol!r} protocol): "
           f"success rate {result.success_rate:.2f} [{rate.low:.2f}, {rate.high:.2f}] ({sum(result.successes)} of {n_episodes}, "
-          f"95% Wilson interval), mean return {result.mean_return:.1f} (written to {json_path})")
+          f"95% Wilson interval), mean return {result.mean_return:.1f}{block} (written to {json_path})")
     return report
 
 
