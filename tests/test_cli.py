@@ -48,7 +48,11 @@ def test_plot_writes_png_and_svg_with_one_line_per_algorithm(logs, tmp_path):
 
 
 def test_plot_command(logs, tmp_path, capsys):
+    import matplotlib.pyplot as plt
+
+    open_before = plt.get_fignums()
     cli_main(["plot", "-f", str(logs), "--env", "AntMaze", "--algos", "hrl2e", "hiro", "-o", str(tmp_path / "p.png"), "--ci"])
+    assert plt.get_fignums() == open_before  # the command closes its figure
     assert (tmp_path / "p.png").is_file() and (tmp_path / "p.svg").is_file()
     with pytest.raises(SystemExit, match=r"'td3'.*'hiro', 'hrl2e'"):
         cli_main(["plot", "-f", str(logs), "--algos", "td3"])

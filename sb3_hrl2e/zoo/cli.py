@@ -380,8 +380,10 @@ def main(argv: Optional[Sequence[str]] = None) -> None:
 
             for algo in args.algos:
                 register.check_algo(algo)
-            plot_success(args.folder, envs.resolve_env_id(args.env), args.algos, args.out, args.title, args.after_warmup,
-                         args.protocol, args.ci)
+            import matplotlib.pyplot as plt
+
+            plt.close(plot_success(args.folder, envs.resolve_env_id(args.env), args.algos, args.out, args.title,
+                                   args.after_warmup, args.protocol, args.ci))  # a command run in a loop keeps none open
         elif args.command == "compare":
             compare(args.folder, args.env, args.algos, args.at, args.protocol, args.after_warmup, args.out)
         elif args.command == "video":
