@@ -80,20 +80,10 @@ def crossing_curves(out: Path) -> dict[tuple[int, int], dict[str, tuple[np.ndarr
     ``hrl2e_init<I>_seed<S>.csv``."""
     found = {}
     for path in sorted(out.glob(f"{ALGO}_init*_seed*.csv")):
-        name = path.name.removesuffix(".csv")
-        algo, _, seed = name.rpartition("_seed")
+        algo, _, seed = path.name.removesuffix(".csv").rpartition("_seed")
         match = fig3.CROSSING.fullmatch(algo)
-        if match is None or not seed.isdigit():  # <name>_train.csv and the like
-            continue
-        with open(path) as f:
-            rows = list(csv.DictReader(f))
-        per_protocol = {}
-        for protocol in fig3.PROTOCOLS:
-            column = f"success_{protocol.replace('-', '_')}"
-            points = [(int(r["step"]), float(r[column])) for r in rows if r.get(column)]
-            if points:
-                per_protocol[protocol] = tuple(map(np.array, zip(*points)))
-        found[(int(match.group(2)), int(seed))] = per_protocol
+        if match is not None and seed.isdigit():  # not <name>_train.csv and the like
+            found[(int(match.group(2)), int(seed))] = fig3.read_curve(path)
     return found
 
 

@@ -228,6 +228,19 @@ def check_evaluation_steps(name: str, steps: np.ndarray, every: int = 10_000) ->
             raise ValueError(f"{name}: evaluations must come every {every} steps; {what}")
 
 
+def read_curve(path: Path) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """protocol -> (environment steps, success rate) of one run's ``<name>.csv`` (the protocols it has)."""
+    with open(path) as f:
+        rows = list(csv.DictReader(f))
+    per_protocol = {}
+    for protocol in PROTOCOLS:
+        column = f"success_{protocol.replace('-', '_')}"
+        points = [(int(r["step"]), float(r[column])) for r in rows if r.get(column)]
+        if points:
+            per_protocol[protocol] = tuple(map(np.array, zip(*points)))
+    return per_protocol
+
+
 def curves(out: Path) -> dict[tuple[str, int], dict[str, tuple[np.ndarray, np.ndarray]]]:
     """(algo, seed) -> protocol -> (environment steps, success rate), from the CSVs under ``out``."""
     found = {}
@@ -235,17 +248,10 @@ def curves(out: Path) -> dict[tuple[str, int], dict[str, tuple[np.ndarray, np.nd
         match = re.fullmatch(r"(.+)_seed(\d+)\.csv", path.name)
         if match is None or CROSSING.fullmatch(match.group(1)):  # <name>_train.csv (fig3_diagnostics.py), crossing runs
             continue
-        with open(path) as f:
-            rows = list(csv.DictReader(f))
-        per_protocol = {}
-        for protocol in PROTOCOLS:
-            column = f"success_{protocol.replace('-', '_')}"
-            points = [(int(r["step"]), float(r[column])) for r in rows if r.get(column)]
-            if points:
-                steps, rates = map(np.array, zip(*points))
-                if match.group(1) == AUTHORS_CODE:  # continued across stretches (run_authors.py --resume)
-                    check_evaluation_steps(path.name, steps)
-                per_protocol[protocol] = (steps, rates)
+        per_protocol = read_curve(path)
+        if match.group(1) == AUTHORS_CODE:  # continued across stretches (run_authors.py --resume)
+            for steps, _ in per_protocol.values():
+                check_evaluation_steps(path.name, steps)
         found[(match.group(1), int(match.group(2)))] = per_protocol
     return found
 
