@@ -10,6 +10,8 @@ import numpy as np
 import pytest
 import yaml
 
+from tests.test_fig3_results import _write, _zoo_run
+
 SCRIPTS = Path(__file__).resolve().parents[1] / "scripts"
 WARMUP = 100_000
 
@@ -21,12 +23,6 @@ def crossing(monkeypatch):
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
-
-
-def _write(path: Path, rows: list[tuple]) -> None:
-    lines = ["step,success_hrl2e,success_authors_replan,mean_return,closest_distance"]
-    lines += [",".join("" if v is None else str(v) for v in row) for row in rows]
-    path.write_text("\n".join(lines) + "\n")
 
 
 def _curve(rates_hrl2e: dict[int, float], rates_replan: dict[int, float] = None) -> dict:
@@ -92,23 +88,18 @@ def test_the_table_rows_and_the_five_seed_grid_left_alone(crossing, tmp_path):
     plt.close(fig)
 
 
-def _zoo_run(folder: Path, seed: int, init_seed: int) -> Path:
-    env = "hrl2e-AntMazeHRL2E-v0"
-    run = folder / "hrl2e" / f"{env}_1"
-    (run / env).mkdir(parents=True)
-    np.savez(run / "evaluations.npz", timesteps=np.array([100_000, 110_000]), results=-np.ones((2, 2)),
-             successes=np.array([[False, False], [True, False]]))
-    (run / env / "args.yml").write_text(yaml.dump(OrderedDict(seed=seed)))
-    (run / env / "config.yml").write_text(yaml.dump(OrderedDict(batch_size=100, init_seed=init_seed)))
+def _crossing_run(folder: Path, seed: int, init_seed: int) -> Path:
+    run = _zoo_run(folder, seed, ["-10.0,100,1.0,False"])
+    (run / "hrl2e-AntMazeHRL2E-v0" / "config.yml").write_text(yaml.dump(OrderedDict(batch_size=100, init_seed=init_seed)))
     return run
 
 
 def test_collect_names_a_run_by_its_start_and_its_seed_and_refuses_its_own_start(crossing, tmp_path):
     out = tmp_path / "out"
     out.mkdir()
-    _zoo_run(tmp_path / "init1_seed0", seed=0, init_seed=1)
+    _crossing_run(tmp_path / "init1_seed0", seed=0, init_seed=1)
     assert crossing.collect(tmp_path / "init1_seed0", out) == ["hrl2e_init1_seed0"]
     assert crossing.crossing_curves(out)[(1, 0)]["hrl2e"][1].tolist() == [0.0, 0.5]
-    _zoo_run(tmp_path / "own", seed=2, init_seed=2)
+    _crossing_run(tmp_path / "own", seed=2, init_seed=2)
     with pytest.raises(ValueError, match="init_seed 2 is its seed; a crossing run starts from another seed's networks"):
         crossing.collect(tmp_path / "own", out)
