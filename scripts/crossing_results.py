@@ -24,7 +24,7 @@ Redrawing (``--out``):
 
 - ``crossing.csv``: per run and protocol ``init_seed,seed,protocol,last_evaluation,first_success,
   at_280k,fate,start_fate,run_fate`` (steps after the warm-up; empty: none);
-- ``crossing.md``: a row per run of the grid (not started ones too), and the grid's reading printed;
+- ``crossing.md``: a row per run of the grid (those with no files yet too), and the grid's reading printed;
   the copy of the table in ``README.md`` / ``rounds.md`` (header ``| run (`init_seed`, `seed`) |``)
   is replaced by it;
 - ``crossing.png`` / ``.svg``: per protocol, the crossing runs coloured by their start, and the
@@ -154,7 +154,7 @@ def write_tables(found: dict, own: dict[int, Optional[str]], warmup: int, out: P
         i, s = pair
         name = f"`{ALGO}_init{i}_seed{s}` ({i}, {s})"
         if pair not in found:
-            rows.append([name, whose(i), whose(s), "not started", "-", "-", "-", "-"])
+            rows.append([name, whose(i), whose(s), "no files yet", "-", "-", "-", "-"])
             continue
         firsts = [_first(found[pair], protocol, warmup) for protocol in fig3.PROTOCOLS]
         last = max((last for _, last, _ in firsts if last is not None), default=None)

@@ -41,7 +41,7 @@ Redrawing, x = steps after the random warm-up (the paper's axis; the warm-up is 
 - ``comparison.csv`` / ``comparison.md``: every (algo, seed, protocol) at the paper's points (the
   markdown table of ``docs/results/fig3/rounds.md``);
 - ``statistics.csv`` / ``statistics.md``: per algorithm and protocol at its paper's points, over the
-  seeds that reached the point: mean and IQM with 95 % bootstrap CIs, and P(HRL2E > algorithm)
+  seeds that reached the point (the markdown only where one did): mean and IQM with 95 % bootstrap CIs, and P(HRL2E > algorithm)
   with its CI (Agarwal et al., NeurIPS 2021; :mod:`sb3_hrl2e.zoo.metrics`);
 - ``first_success.csv`` / ``first_success.md``: per run and protocol, the first evaluation with a
   positive success rate (the paper's headline metric), or none up to its last evaluation;
@@ -490,7 +490,8 @@ def statistics(found: dict, warmup: int, paper: Paper) -> list[dict]:
 
 
 def statistics_table(found: dict, warmup: int, out: Path, paper: Paper) -> None:
-    """``statistics.csv`` (:func:`statistics`; empty cells for None) and ``statistics.md``."""
+    """``statistics.csv`` (:func:`statistics`; empty cells for None) and ``statistics.md``, which
+    leaves out the points no seed reached."""
     rows = statistics(found, warmup, paper)
     with open(out / "statistics.csv", "w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=statistics_columns(paper))
@@ -505,7 +506,7 @@ def statistics_table(found: dict, warmup: int, out: Path, paper: Paper) -> None:
     cells = [[ROWS[r["algo"]][0], f"`{r['protocol']}`", f"{r['steps_after_warmup'] // 1000}k", f"{r[f'paper_{paper.key}']:.2f}",
               f"{r['n_seeds']} of {r['seeds_run']}", interval(r, "mean", "mean_ci_low", "mean_ci_high"),
               interval(r, "iqm", "iqm_ci_low", "iqm_ci_high"), interval(r, "p_hrl2e_better", "p_ci_low", "p_ci_high")]
-             for r in rows]
+             for r in rows if r["n_seeds"]]
     (out / "statistics.md").write_text(_markdown(header, cells))
     print(f"wrote {out}/statistics.csv and statistics.md")
 

@@ -72,7 +72,7 @@ def test_the_table_rows_and_the_five_seed_grid_left_alone(crossing, tmp_path):
     assert lines[0].startswith(crossing.HEADER)
     assert lines[2] == ("| `hrl2e_init1_seed0` (1, 0) | seed 1 (learned) | seed 0 (did not learn) | 280k of 280k | 280k | 240k "
                         "| 0.10 / 0.30 | learned, as its start |")
-    assert lines[3] == "| `hrl2e_init1_seed2` (1, 2) | seed 1 (learned) | seed 2 (did not learn) | not started | - | - | - | - |"
+    assert lines[3] == "| `hrl2e_init1_seed2` (1, 2) | seed 1 (learned) | seed 2 (did not learn) | no files yet | - | - | - | - |"
     assert lines[6] == "| `hrl2e_init0_seed4` (0, 4) | seed 0 (did not learn) | seed 4 (learned) | 230k of 280k | none | none | - / - | open |"
     with open(tmp_path / "crossing.csv") as f:
         rows = list(csv.DictReader(f))

@@ -124,7 +124,7 @@ def test_statistics_over_seeds_at_the_papers_points(tmp_path):
     assert "| HRL2E | `hrl2e` | 140k | 0.15 | 3 of 3 | 0.58 [0.25, 1.00] | 0.58 [0.25, 1.00] | - |" in lines
     assert any(line.startswith("| HIRO | `authors-replan` | 140k | 0.00 | 2 of 2 | 0.12 [0.00, 0.25] | 0.12 [0.00, 0.25] | 0.92 [")
                for line in lines)
-    assert "| HIRO | `hrl2e` | 280k | 0.15 | 0 of 2 | - | - | - |" in lines
+    assert not any(line.startswith("| HIRO | `hrl2e` | 280k |") for line in lines)  # no seed reached it: in the CSV only
     with open(tmp_path / "statistics.csv") as f:
         assert list(next(csv.DictReader(f))) == list(fig3.statistics_columns(fig3.PAPERS["fig3a"]))
 
