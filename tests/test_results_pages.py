@@ -45,12 +45,16 @@ def test_the_fig3_page_says_whose_gap_it_is_in_three_lines_at_the_top():
         assert link in section
 
 
-def test_the_fig3_runs_table_has_one_line_per_run():
+def test_the_fig3_runs_tables_have_one_line_per_run():
+    """The grid's runs in "The runs", the crossing runs (issue 39) in their own table."""
     text = (RESULTS / "fig3" / "README.md").read_text()
-    table = text.split("## The runs\n", 1)[1].split("\n## ", 1)[0]
-    runs = re.findall(r"^\| `([\w-]+)` \|", table, flags=re.M)
     files = sorted(path.stem for path in (RESULTS / "fig3").glob("*_seed[0-9].csv"))
-    assert sorted(runs) == files
+    crossing = [name for name in files if re.fullmatch(r"hrl2e_init\d+_seed\d+", name)]
+    table = text.split("## The runs\n", 1)[1].split("\n## ", 1)[0]
+    assert sorted(re.findall(r"^\| `([\w-]+)` \|", table, flags=re.M)) == sorted(set(files) - set(crossing))
+    table = text.split("## The start or the run (issue 39)\n", 1)[1].split("\n## ", 1)[0]
+    rows = [line.strip("|").split(" | ") for line in table.splitlines() if line.startswith("| `hrl2e_init")]
+    assert sorted(re.match(r" `([\w-]+)`", cells[0]).group(1) for cells in rows if cells[3] != "no files yet") == crossing
 
 
 def test_the_results_index_gives_each_experiment_one_line_with_its_page():
