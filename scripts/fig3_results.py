@@ -45,6 +45,8 @@ Redrawing, x = steps after the random warm-up (the paper's axis; the warm-up is 
   with its CI (Agarwal et al., NeurIPS 2021; :mod:`sb3_hrl2e.zoo.metrics`);
 - ``first_success.csv`` / ``first_success.md``: per run and protocol, the first evaluation with a
   positive success rate (the paper's headline metric), or none up to its last evaluation;
+- ``block.csv`` / ``block.md``, on a task with a movable block: where the block ended, per run and
+  protocol (:func:`block_table`);
 - ``README.md`` and ``rounds.md`` (the results page and its round log), where ``--out`` has them:
   their copies of the three markdown tables are replaced by the new ones (each found by the start
   of its header line; the text around them is left as it is).
@@ -128,6 +130,8 @@ REPLAN_BLOCK_COLUMNS = tuple(f"{column}_authors_replan" for column in BLOCK_COLU
 #: the pages of ``--out`` that show the tables: the results page and its round log
 PAGES = ("README.md", "rounds.md")
 #: the tables the pages show: the file each is redrawn in, and the start of its header line
+#: the first columns of ``block.md`` (:func:`block_table`), whose header starts the pages' copy
+BLOCK_TABLE_HEADER = ("algo", "seed", "protocol", "first push")
 PAGE_TABLES = {
     "statistics.md": "| algo | protocol | steps after the warm-up |",
     "first_success.md": "| algo | protocol | seed ",
@@ -228,31 +232,43 @@ def check_evaluation_steps(name: str, steps: np.ndarray, every: int = 10_000) ->
             raise ValueError(f"{name}: evaluations must come every {every} steps; {what}")
 
 
-def read_curve(path: Path) -> dict[str, tuple[np.ndarray, np.ndarray]]:
-    """protocol -> (environment steps, success rate) of one run's ``<name>.csv`` (the protocols it has)."""
+def column(quantity: str, protocol: str) -> str:
+    """The column of a run's CSV holding ``quantity`` (``success``, or one of :data:`BLOCK_COLUMNS`)
+    under ``protocol``: ``success_hrl2e``, ``block_distance``, ``block_distance_authors_replan``."""
+    suffix = protocol.replace("-", "_")
+    if quantity == "success":
+        return f"success_{suffix}"
+    return quantity if protocol == "hrl2e" else f"{quantity}_{suffix}"
+
+
+def read_curve(path: Path, quantity: str = "success") -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """protocol -> (environment steps, ``quantity``: the success rate by default) of one run's
+    ``<name>.csv``, for the protocols it has it under."""
     with open(path) as f:
         rows = list(csv.DictReader(f))
     per_protocol = {}
     for protocol in PROTOCOLS:
-        column = f"success_{protocol.replace('-', '_')}"
-        points = [(int(r["step"]), float(r[column])) for r in rows if r.get(column)]
+        name = column(quantity, protocol)
+        points = [(int(r["step"]), float(r[name])) for r in rows if r.get(name)]
         if points:
             per_protocol[protocol] = tuple(map(np.array, zip(*points)))
     return per_protocol
 
 
-def curves(out: Path) -> dict[tuple[str, int], dict[str, tuple[np.ndarray, np.ndarray]]]:
-    """(algo, seed) -> protocol -> (environment steps, success rate), from the CSVs under ``out``."""
+def curves(out: Path, quantity: str = "success") -> dict[tuple[str, int], dict[str, tuple[np.ndarray, np.ndarray]]]:
+    """(algo, seed) -> protocol -> (environment steps, ``quantity``: the success rate by default),
+    from the CSVs under ``out``."""
     found = {}
     for path in sorted(out.glob("*_seed*.csv")):
         match = re.fullmatch(r"(.+)_seed(\d+)\.csv", path.name)
         if match is None or CROSSING.fullmatch(match.group(1)):  # <name>_train.csv (fig3_diagnostics.py), crossing runs
             continue
-        per_protocol = read_curve(path)
+        per_protocol = read_curve(path, quantity)
         if match.group(1) == AUTHORS_CODE:  # continued across stretches (run_authors.py --resume)
             for steps, _ in per_protocol.values():
                 check_evaluation_steps(path.name, steps)
-        found[(match.group(1), int(match.group(2)))] = per_protocol
+        if per_protocol or quantity == "success":
+            found[(match.group(1), int(match.group(2)))] = per_protocol
     return found
 
 
@@ -546,6 +562,41 @@ def first_success_table(found: dict, warmup: int, out: Path) -> None:
     print(f"wrote {out}/first_success.csv and first_success.md")
 
 
+def block_table(out: Path, warmup: int, paper: Paper) -> bool:
+    """On a task with a movable block: ``block.csv`` (``algo,seed,protocol,steps_after_warmup,
+    block_moved_share,block_distance`` at every evaluation after the warm-up) and ``block.md``: per
+    run and protocol its first push (the first evaluation after the warm-up in which the block left
+    its cell in an episode), and at each of the ``paper``'s points and at its last evaluation the
+    share of episodes whose block left its cell, with the block's mean distance from its start in
+    brackets ("not reached" past its last evaluation, "-" where the protocol was not evaluated). Returns whether any run had a block (no
+    files are written otherwise)."""
+    moved, distance = curves(out, "block_moved_share"), curves(out, "block_distance")
+    if not moved:
+        return False
+    points = sorted({x for curve in paper.points.values() for x in curve})
+    rows, lines = [], []
+    for (algo, seed), per_protocol in sorted(moved.items(), key=lambda item: (list(ROWS).index(item[0][0]), item[0][1])):
+        for protocol, (steps, shares) in sorted(per_protocol.items(), key=lambda item: PROTOCOLS.index(item[0])):
+            keep = steps >= warmup
+            x, shares, far = steps[keep] - warmup, shares[keep], distance[(algo, seed)][protocol][1][keep]
+            rows += [[algo, seed, protocol, int(step), share, d] for step, share, d in zip(x, shares, far)]
+            if not x.size:
+                continue
+            at = {int(step): f"{share:.2f} ({d:.1f})" for step, share, d in zip(x, shares, far)}
+            pushed = first_success(x, shares)
+            lines.append([ROWS[algo][0], str(seed), f"`{protocol}`", "never" if pushed is None else f"{pushed // 1000}k",
+                          *[at.get(point, "not reached" if point > x[-1] else "-") for point in points],
+                          f"{at[int(x[-1])]} at {x[-1] // 1000}k"])
+    with open(out / "block.csv", "w", newline="") as f:
+        writer = csv.writer(f)
+        writer.writerow(["algo", "seed", "protocol", "steps_after_warmup", "block_moved_share", "block_distance"])
+        writer.writerows(rows)
+    header = [*BLOCK_TABLE_HEADER, *[f"{point // 1000}k" for point in points], "last evaluation"]
+    (out / "block.md").write_text(_markdown(header, lines))
+    print(f"wrote {out}/block.csv and block.md")
+    return True
+
+
 def refresh_pages(out: Path, tables: dict[str, str] = PAGE_TABLES) -> None:
     """Replace each of ``tables`` (default :data:`PAGE_TABLES`: file name -> the start of its header
     line) in the :data:`PAGES` of ``out`` that show it (the lines
@@ -600,7 +651,8 @@ def main() -> None:
     table(found, warmup, args.out, paper)
     statistics_table(found, warmup, args.out, paper)
     first_success_table(found, warmup, args.out)
-    refresh_pages(args.out)
+    block = block_table(args.out, warmup, paper)
+    refresh_pages(args.out, PAGE_TABLES | ({"block.md": "| " + " | ".join(BLOCK_TABLE_HEADER) + " |"} if block else {}))
     returns = episodes(args.out)
     if returns:
         plot_returns(returns, env_id, args.out, paper, args.smooth)

@@ -278,6 +278,15 @@ def test_antpush_draws_into_a_folder_of_its_own_empty_or_partial(tmp_path, monke
     assert "| HRL2E | 420k | 520k | 0.23 | not reached | not reached |" in comparison
     assert "| HRL2E | `authors-replan` | 280k | 0.08 | 1 of 1 | 0.20 [0.20, 0.20] | 0.20 [0.20, 0.20] | - |" in (
         out / "statistics.md").read_text().splitlines()
+    assert not (out / "block.md").exists()  # no block recorded in these files
+    (out / "README.md").write_text("# AntPush\n\n| algo | seed | protocol | first push | (the table goes here) |\n\nafter\n")
+    text = (out / "hrl2e_seed0.csv").read_text().splitlines()  # now with the block's columns
+    (out / "hrl2e_seed0.csv").write_text("\n".join([text[0] + ",block_distance,block_moved_share"]
+                                                   + [line + ",0.5,0.1" for line in text[1:]]) + "\n")
+    _main(monkeypatch, "--env", "AntPush", "--out", str(out))
+    page = (out / "README.md").read_text().splitlines()
+    assert page[2].startswith("| algo | seed | protocol | first push | 210k |") and page[-1] == "after"
+    assert "| HRL2E | 0 | `hrl2e` | 210k | 0.10 (0.5) | 0.10 (0.5) |" in page[4]
     with pytest.raises(SystemExit):
         _main(monkeypatch, "--env", "AntMaze", "--out", str(tmp_path / "maze"))  # HIRO's maze: no panel of the paper
     assert "the paper has no success panel of hrl2e/AntMaze-v0" in capsys.readouterr().err
@@ -322,3 +331,30 @@ def test_round_ds_run_of_the_authors_loop_is_kept_apart_as_an_earlier_run(tmp_pa
     fig3.table(found, WARMUP, tmp_path, fig3.PAPERS["fig3a"])
     rows = (tmp_path / "comparison.md").read_text().splitlines()
     assert "| HRL2E, the authors' code, earlier run (random start) | 140k | 240k | 0.15 | - | 0.00 |" in rows
+
+
+def test_the_block_table_gives_each_runs_first_push_and_the_block_at_the_papers_points(tmp_path):
+    fig3 = _script()
+    header = "step,success_hrl2e,success_authors_replan,mean_return,closest_distance,block_distance,block_moved_share"
+    # HRL2E seed 0: the block leaves its cell in 1 of 20 episodes at 280k (under `hrl2e`), in 1 of 2 at 210k under authors-replan
+    (tmp_path / "hrl2e_seed0.csv").write_text("\n".join([
+        header + ",block_distance_authors_replan,block_moved_share_authors_replan",
+        "300000,0.0,0.0,-1.0,9.0,0.04,0.0,2.5,0.5", "310000,0.0,,-1.0,9.0,0.1,0.0,,",
+        "380000,0.05,0.0,-1.0,8.0,1.23,0.05,0.5,0.0"]) + "\n")
+    (tmp_path / "hiro_seed1.csv").write_text(header + "\n90000,0.0,0.0,-1.0,9.0,0.0,0.0\n310000,0.0,0.0,-1.0,9.0,0.02,0.0\n")
+    _write(tmp_path / "hac_seed0.csv", [(310_000, 0.0, None, -1.0, 9.0)])  # collected before the block was recorded
+    assert fig3.block_table(tmp_path, WARMUP, fig3.PAPERS["fig3b"])
+    lines = (tmp_path / "block.md").read_text().splitlines()
+    assert lines[0] == "| algo | seed | protocol | first push | 210k | 280k | 350k | 420k | 560k | last evaluation |"
+    assert lines[2:] == [
+        "| HRL2E | 0 | `hrl2e` | 280k | 0.00 (0.1) | 0.05 (1.2) | not reached | not reached | not reached | 0.05 (1.2) at 280k |",
+        "| HRL2E | 0 | `authors-replan` | 200k | - | 0.00 (0.5) | not reached | not reached | not reached | 0.00 (0.5) at 280k |",
+        "| HIRO | 1 | `hrl2e` | never | 0.00 (0.0) | not reached | not reached | not reached | not reached | 0.00 (0.0) at 210k |"]
+    with open(tmp_path / "block.csv") as f:
+        rows = list(csv.reader(f))
+    assert rows[0] == ["algo", "seed", "protocol", "steps_after_warmup", "block_moved_share", "block_distance"]
+    assert rows[1] == ["hrl2e", "0", "hrl2e", "200000", "0.0", "0.04"] and len(rows) == 1 + 3 + 2 + 1  # HIRO's warm-up row left out
+    maze = tmp_path / "maze"
+    maze.mkdir()
+    _write(maze / "hrl2e_seed0.csv", [(310_000, 0.0, 0.0, -1.0, 9.0)])
+    assert not fig3.block_table(maze, WARMUP, fig3.PAPERS["fig3a"]) and not (maze / "block.md").exists()
