@@ -329,9 +329,14 @@ def _figure(n_panels: int):
 
 
 def _save(fig, out: Path, name: str) -> None:
+    """``<name>.png`` and ``.svg``; the same figure gives the same bytes (no date, fixed SVG ids),
+    so a redraw from unchanged files leaves git nothing to commit."""
+    import matplotlib
+
     fig.tight_layout()
-    for suffix in ("png", "svg"):
-        fig.savefig(out / f"{name}.{suffix}", dpi=150)
+    with matplotlib.rc_context({"svg.hashsalt": name}):
+        fig.savefig(out / f"{name}.png", dpi=150)
+        fig.savefig(out / f"{name}.svg", dpi=150, metadata={"Date": None})
     print(f"wrote {out}/{name}.png and .svg")
 
 

@@ -358,3 +358,13 @@ def test_the_block_table_gives_each_runs_first_push_and_the_block_at_the_papers_
     maze.mkdir()
     _write(maze / "hrl2e_seed0.csv", [(310_000, 0.0, 0.0, -1.0, 9.0)])
     assert not fig3.block_table(maze, WARMUP, fig3.PAPERS["fig3a"]) and not (maze / "block.md").exists()
+
+
+def test_a_redraw_from_the_same_files_writes_the_same_bytes(tmp_path):
+    fig3 = _script()
+    _seeds(tmp_path, "hrl2e", {1: [0.0, 0.25, 0.5], 2: [0.0, 0.0, 0.5]})
+    found = fig3.curves(tmp_path)
+    fig3.plot_means(found, WARMUP, "hrl2e/AntMazeHRL2E-v0", tmp_path, fig3.PAPERS["fig3a"])
+    first = {suffix: (tmp_path / f"fig3a_success.{suffix}").read_bytes() for suffix in ("png", "svg")}
+    fig3.plot_means(found, WARMUP, "hrl2e/AntMazeHRL2E-v0", tmp_path, fig3.PAPERS["fig3a"])
+    assert {suffix: (tmp_path / f"fig3a_success.{suffix}").read_bytes() for suffix in ("png", "svg")} == first
