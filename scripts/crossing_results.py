@@ -20,6 +20,9 @@ the reverse, so each crossing run's fate follows either its start or its run:
 - every one follows its run: **the run decides**;
 - otherwise: **both matter**.
 
+While runs are open, the readings the decided ones leave possible are printed (a run that follows
+its run rules out that the start decides).
+
 Redrawing (``--out``):
 
 - ``crossing.csv``: per run and protocol ``init_seed,seed,protocol,last_evaluation,first_success,
@@ -101,20 +104,19 @@ def fate(per_protocol: dict[str, tuple[np.ndarray, np.ndarray]], warmup: int) ->
 
 def reading(fates: dict[tuple[int, int], Optional[str]], own: dict[int, Optional[str]]) -> str:
     """What the grid says (the module's docstring), from the crossing runs' ``fates`` and the
-    seeds' ``own`` fates; "not known yet" while any run of :data:`DESIGN` is open."""
-    open_runs = [pair for pair in DESIGN if fates.get(pair) is None]
-    if open_runs:
-        return f"not known yet: {len(DESIGN) - len(open_runs)} of {len(DESIGN)} runs decided"
+    seeds' ``own`` fates. While runs of :data:`DESIGN` are open, the readings the decided ones
+    leave possible: one run that follows its run already rules out that the start decides."""
     missing = sorted({seed for pair in DESIGN for seed in pair if own.get(seed) is None})
     if missing:
         return f"not known: the own runs of seeds {missing} are not decided"
-    follows_start = [fates[(i, s)] == own[i] for i, s in DESIGN]
-    follows_run = [fates[(i, s)] == own[s] for i, s in DESIGN]
-    if all(follows_start):
-        return "the start decides"
-    if all(follows_run):
-        return "the run decides"
-    return "both matter"
+    decided = {(i, s): fates[(i, s)] for i, s in DESIGN if fates.get((i, s)) is not None}
+    possible = [name for name, seed_of_fate in (("the start decides", 0), ("the run decides", 1))
+                if all(fate == own[pair[seed_of_fate]] for pair, fate in decided.items())]
+    if len(decided) < len(DESIGN) or not possible:
+        possible.append("both matter")
+    if len(possible) == 1:
+        return possible[0]
+    return f"not known yet ({len(decided)} of {len(DESIGN)} runs decided): " + ", or ".join(possible)
 
 
 def _first(per_protocol: dict, protocol: str, warmup: int) -> tuple[Optional[int], Optional[int], Optional[float]]:

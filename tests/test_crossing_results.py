@@ -49,8 +49,11 @@ def test_the_grid_reads_start_run_both_or_not_yet(crossing):
     assert crossing.reading(like_start, own) == "the start decides"
     assert crossing.reading(like_run, own) == "the run decides"
     assert crossing.reading(like_start | {(0, 4): L}, own) == "both matter"
-    assert crossing.reading(like_start | {(1, 3): None}, own) == "not known yet: 4 of 5 runs decided"
-    assert crossing.reading({(1, 0): L}, own) == "not known yet: 1 of 5 runs decided"
+    assert crossing.reading(like_start | {(1, 3): None}, own) == \
+        "not known yet (4 of 5 runs decided): the start decides, or both matter"
+    assert crossing.reading({}, own) == "not known yet (0 of 5 runs decided): the start decides, or the run decides, or both matter"
+    assert crossing.reading({(1, 0): F}, own) == "not known yet (1 of 5 runs decided): the run decides, or both matter"
+    assert crossing.reading({(1, 0): F, (0, 4): F}, own) == "both matter"  # one follows its run, one its start: known already
     assert crossing.reading(like_run, own | {3: None}) == "not known: the own runs of seeds [3] are not decided"
 
 
@@ -67,7 +70,8 @@ def test_the_table_rows_and_the_five_seed_grid_left_alone(crossing, tmp_path):
     found = crossing.crossing_curves(tmp_path)
     assert set(found) == {(1, 0), (0, 4)}
     own = {seed: crossing.fate(c, WARMUP) for (_, seed), c in fig3.curves(tmp_path).items()}
-    assert crossing.write_tables(found, own, WARMUP, tmp_path) == "not known yet: 1 of 5 runs decided"
+    assert crossing.write_tables(found, own, WARMUP, tmp_path) == \
+        "not known yet (1 of 5 runs decided): the start decides, or both matter"
     lines = (tmp_path / "crossing.md").read_text().splitlines()
     assert lines[0].startswith(crossing.HEADER)
     assert lines[2] == ("| `hrl2e_init1_seed0` (1, 0) | seed 1 (learned) | seed 0 (did not learn) | 280k of 280k | 280k | 240k "
