@@ -4,6 +4,7 @@ paper's panel of the task (:data:`PAPERS`) from every run collected so far.
 
     python scripts/fig3_results.py -f /tmp/fig3-runs --env AntMazeHRL2E --algos hrl2e hiro --out docs/results/fig3
     python scripts/fig3_results.py --out docs/results/fig3        # only redraw, from the files there
+    python scripts/fig3_results.py --authors-code 0=/tmp/authors-runs/seed0.csv --out docs/results/fig3
     python scripts/fig3_results.py -f /tmp/push-runs --env AntPush --algos hrl2e hiro hac --out docs/results/antpush
 
 The paper's points are those of the task's panel, Fig. 3(a) for AntMazeHRL2E and Fig. 3(b) for
@@ -20,9 +21,9 @@ the share of episodes in which it left its cell; the same two under ``authors-re
 ``block_distance_authors_replan,block_moved_share_authors_replan``), its evaluations, ``<algo>_seed<N>_evaluations.npz`` and
 ``<algo>_seed<N>_evaluations_authors-replan.npz``, and its training episodes from the run's SB3
 Monitor file, ``<algo>_seed<N>_episodes.csv`` with ``episode,end_step,return,length,success``
-(all joined across ``-i`` continuations, :mod:`sb3_hrl2e.zoo.runs`). Results of other code collected by
-hand (``authors-code_seed<N>.csv``: ``step,success_authors_replan``, their ``evaluate()``) are drawn
-too. Runs of the earlier preset (code 6326ba2), and round D's run of the authors' loop from a random
+(all joined across ``-i`` continuations, :mod:`sb3_hrl2e.zoo.runs`). The authors' own loop's CSVs
+(``--authors-code SEED=CSV``, :func:`collect_authors_code`) are filed as ``authors-code_seed<N>.csv``
+(``step,success_authors_replan,wall_s``, their ``evaluate()``) and drawn too. Runs of the earlier preset (code 6326ba2), and round D's run of the authors' loop from a random
 start (``authors-code-earlier_seed1.csv``), are filed as ``<algo>-earlier_seed<N>...``: they are drawn
 and tabulated per seed, labelled, and left out of every figure and number over seeds. Runs that
 start from another seed's networks (``<algo>_init<I>_seed<N>...``) are left to
@@ -161,6 +162,30 @@ def collect(run: Path, algo: str, out: Path, name: Optional[str] = None) -> str:
         print(f"{name}: no training episodes ({error})")
     main = histories["hrl2e"]
     print(f"{name}: {len(main['timesteps'])} evaluations up to step {int(main['timesteps'][-1])}, protocols {sorted(histories)}")
+    return name
+
+
+def collect_authors_code(path: Path, seed: int, out: Path) -> str:
+    """File the CSV of the authors' loop (``run_authors.py --out``: ``step,success_rate,wall_s``, one
+    row per run of their ``evaluate()``, their step counter one past ours) as ``authors-code_seed<N>.csv``
+    (``step,success_authors_replan,wall_s``) under ``out``; returns its name.
+
+    :raises ValueError: for another header, or an evaluation missing or repeated (a continuation
+        that went wrong), before anything is written
+    """
+    with open(path) as f:
+        rows = list(csv.DictReader(f))
+    if not rows or list(rows[0]) != ["step", "success_rate", "wall_s"]:
+        raise ValueError(f"{path}: expected the authors' loop's CSV with the header step,success_rate,wall_s "
+                         f"(run_authors.py --out), got {list(rows[0]) if rows else 'no rows'}")
+    steps = np.array([int(r["step"]) - 1 for r in rows])
+    check_evaluation_steps(str(path), steps)
+    name = f"{AUTHORS_CODE}_seed{seed}"
+    with open(out / f"{name}.csv", "w", newline="") as f:
+        writer = csv.writer(f)
+        writer.writerow(["step", "success_authors_replan", "wall_s"])
+        writer.writerows([step, r["success_rate"], r["wall_s"]] for step, r in zip(steps.tolist(), rows))
+    print(f"{name}: {len(rows)} evaluations up to step {steps[-1]}")
     return name
 
 
@@ -631,6 +656,8 @@ def refresh_pages(out: Path, tables: dict[str, str] = PAGE_TABLES) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("-f", "--folder", type=Path, help="a zoo log folder whose runs to collect (default: none, only redraw)")
+    parser.add_argument("--authors-code", nargs="+", default=[], metavar="SEED=CSV",
+                        help="the authors' loop's CSVs to collect (run_authors.py --out), each with its seed")
     parser.add_argument("--env", default="AntMazeHRL2E")
     parser.add_argument("--paper", choices=sorted(PAPERS),
                         help="the paper's panel to compare with (default: the task's, fig3a for AntMazeHRL2E, fig3b for AntPush)")
@@ -648,6 +675,14 @@ def main() -> None:
         for algo in args.algos:
             for run in final_runs(args.folder, algo, env_id):
                 collect(run, algo, args.out)
+    for spec in args.authors_code:
+        seed, _, path = spec.partition("=")
+        if not seed.isdigit() or not path:
+            parser.error(f"--authors-code {spec!r}: expected SEED=CSV, e.g. 0=/tmp/authors-runs/seed0.csv")
+        try:
+            collect_authors_code(Path(path), int(seed), args.out)
+        except (OSError, ValueError) as error:
+            parser.error(str(error))
     warmup = int(register.entry_for(register.load_config(register.config_path("hrl2e")), env_id)["learning_starts"])
     found = curves(args.out)
     plot_means(found, warmup, env_id, args.out, paper)

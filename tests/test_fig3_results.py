@@ -368,3 +368,25 @@ def test_a_redraw_from_the_same_files_writes_the_same_bytes(tmp_path):
     first = {suffix: (tmp_path / f"fig3a_success.{suffix}").read_bytes() for suffix in ("png", "svg")}
     fig3.plot_means(found, WARMUP, "hrl2e/AntMazeHRL2E-v0", tmp_path, fig3.PAPERS["fig3a"])
     assert {suffix: (tmp_path / f"fig3a_success.{suffix}").read_bytes() for suffix in ("png", "svg")} == first
+
+
+def test_the_authors_loops_csv_is_filed_one_step_off_theirs_and_checked(tmp_path, monkeypatch, capsys):
+    fig3 = _script()
+    theirs = tmp_path / "seed0.csv"
+    theirs.write_text("step,success_rate,wall_s\n110001,0.0,780\n120001,0.05,1496\n")
+    out = tmp_path / "fig3"
+    _main(monkeypatch, "--authors-code", f"0={theirs}", "--out", str(out))
+    assert (out / "authors-code_seed0.csv").read_text() == "step,success_authors_replan,wall_s\n110000,0.0,780\n120000,0.05,1496\n"
+    assert "| HRL2E, the authors' code | `authors-replan` | 20k |" in (out / "first_success.md").read_text()
+    theirs.write_text("step,success_rate,wall_s\n110001,0.0,780\n120001,0.05,1496\n120001,0.05,1500\n")  # a bad continuation
+    with pytest.raises(SystemExit):
+        _main(monkeypatch, "--authors-code", f"1={theirs}", "--out", str(out))
+    assert "evaluations must come every 10000 steps; 120000 repeated" in capsys.readouterr().err
+    assert not (out / "authors-code_seed1.csv").exists()
+    (tmp_path / "ours.csv").write_text("step,success_hrl2e\n110000,0.0\n")
+    with pytest.raises(SystemExit):
+        _main(monkeypatch, "--authors-code", f"1={tmp_path / 'ours.csv'}", "--out", str(out))
+    assert "expected the authors' loop's CSV with the header step,success_rate,wall_s" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        _main(monkeypatch, "--authors-code", str(theirs), "--out", str(out))
+    assert "expected SEED=CSV" in capsys.readouterr().err
