@@ -148,8 +148,11 @@ def write_tables(found: dict, own: dict[int, Optional[str]], warmup: int, out: P
     def whose(seed: int) -> str:
         return f"seed {seed} ({own.get(seed) or 'open'})"
 
-    def cell(value: Optional[float], unit: str = "k") -> str:
-        return "-" if value is None else f"{value // 1000}k" if unit == "k" else f"{value:.2f}"
+    def steps(value: Optional[int]) -> str:
+        return "-" if value is None else f"{value // 1000}k"
+
+    def rate(value: Optional[float]) -> str:
+        return "-" if value is None else f"{value:.2f}"
 
     rows = []
     for pair in DESIGN + tuple(sorted(set(found) - set(DESIGN))):
@@ -163,9 +166,9 @@ def write_tables(found: dict, own: dict[int, Optional[str]], warmup: int, out: P
         fates_cell = fates[pair] or "open"
         if fates[pair] is not None and None not in (own.get(i), own.get(s)) and own[i] != own[s]:
             fates_cell += ", as its " + ("start" if fates[pair] == own[i] else "run")
-        rows.append([name, whose(i), whose(s), f"{cell(last)} of {FATE_BY // 1000}k",
-                     *[cell(first) if first is not None else "none" for first, _, _ in firsts],
-                     " / ".join(cell(at, "rate") for _, _, at in firsts), fates_cell])
+        rows.append([name, whose(i), whose(s), f"{steps(last)} of {FATE_BY // 1000}k",
+                     *[steps(first) if first is not None else "none" for first, _, _ in firsts],
+                     " / ".join(rate(at) for _, _, at in firsts), fates_cell])
     header = [HEADER.strip("| "), "start: its own run", "run: its own run", "learning steps reached",
               *[f"first success, `{p}`" for p in fig3.PROTOCOLS], f"at {FATE_BY // 1000}k, `hrl2e` / `authors-replan`", "fate"]
     (out / "crossing.md").write_text(fig3._markdown(header, rows))
