@@ -1,5 +1,6 @@
-"""Test settings: one torch thread (small nets run ~20x faster on these CPUs), EGL rendering, and a
-GL-availability probe that runs in a subprocess, only when a test asks for it."""
+"""Test settings: one torch thread (small nets run ~20x faster on these CPUs), EGL rendering, a
+GL-availability probe that runs in a subprocess, only when a test asks for it, and no matplotlib
+figure left open from one test to the next (the figures tests inspect stay theirs)."""
 
 import functools
 import os
@@ -29,3 +30,11 @@ def needs_gl() -> None:
     """Skip the test when MuJoCo cannot render here."""
     if not gl_available():
         pytest.skip("no OpenGL backend for MuJoCo (MUJOCO_GL=egl needs libegl1)")
+
+
+@pytest.fixture(autouse=True)
+def _close_figures():
+    """Close the figures a test drew (plot functions return theirs open, for the caller to look at)."""
+    yield
+    if "matplotlib.pyplot" in sys.modules:
+        sys.modules["matplotlib.pyplot"].close("all")

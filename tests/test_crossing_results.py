@@ -87,9 +87,6 @@ def test_the_table_rows_and_the_five_seed_grid_left_alone(crossing, tmp_path):
     labels = [line.get_label() for line in fig.axes[1].get_lines()]
     assert "start of seed 1, run seed 0" in labels and "own start and run, seed 4" in labels
     assert (tmp_path / "crossing.png").is_file()
-    import matplotlib.pyplot as plt
-
-    plt.close(fig)
 
 
 def _crossing_run(folder: Path, seed: int, init_seed: int) -> Path:
