@@ -46,7 +46,6 @@ import numpy as np
 import envs
 import fig3_results as fig3
 from sb3_hrl2e.zoo import register
-from sb3_hrl2e.zoo.metrics import first_success
 from sb3_hrl2e.zoo.runs import final_runs, init_seed_of, seed_of
 
 #: the algorithm of the crossing runs
@@ -121,14 +120,11 @@ def reading(fates: dict[tuple[int, int], Optional[str]], own: dict[int, Optional
 
 def _first(per_protocol: dict, protocol: str, warmup: int) -> tuple[Optional[int], Optional[int], Optional[float]]:
     """(first success, last evaluation, success at :data:`FATE_BY`), steps after the warm-up."""
-    if protocol not in per_protocol:
+    steps, rates = per_protocol.get(protocol, (np.zeros(0), np.zeros(0)))
+    first_and_last = fig3.first_success_after(steps, rates, warmup)
+    if first_and_last is None:
         return None, None, None
-    steps, rates = per_protocol[protocol]
-    keep = steps >= warmup
-    if not keep.any():
-        return None, None, None
-    at = dict(zip((steps - warmup).tolist(), rates.tolist()))
-    return first_success(steps[keep] - warmup, rates[keep]), int(steps[keep][-1] - warmup), at.get(FATE_BY)
+    return *first_and_last, dict(zip((steps - warmup).tolist(), rates.tolist())).get(FATE_BY)
 
 
 def write_tables(found: dict, own: dict[int, Optional[str]], warmup: int, out: Path) -> str:
@@ -142,7 +138,7 @@ def write_tables(found: dict, own: dict[int, Optional[str]], warmup: int, out: P
             for protocol in fig3.PROTOCOLS:
                 first, last, at = _first(per_protocol, protocol, warmup)
                 if last is not None:
-                    writer.writerow([i, s, protocol, last, "" if first is None else first, fig3._cell(at), fates[(i, s)] or "",
+                    writer.writerow([i, s, protocol, last, "" if first is None else first, fig3.csv_cell(at), fates[(i, s)] or "",
                                      own.get(i) or "", own.get(s) or ""])
 
     def whose(seed: int) -> str:
@@ -171,7 +167,7 @@ def write_tables(found: dict, own: dict[int, Optional[str]], warmup: int, out: P
                      " / ".join(rate(at) for _, _, at in firsts), fates_cell])
     header = [HEADER.strip("| "), "start: its own run", "run: its own run", "learning steps reached",
               *[f"first success, `{p}`" for p in fig3.PROTOCOLS], f"at {FATE_BY // 1000}k, `hrl2e` / `authors-replan`", "fate"]
-    (out / "crossing.md").write_text(fig3._markdown(header, rows))
+    (out / "crossing.md").write_text(fig3.markdown_table(header, rows))
     verdict = reading(fates, own)
     print(f"wrote {out}/crossing.csv and crossing.md; the grid: {verdict}")
     return verdict
@@ -179,7 +175,7 @@ def write_tables(found: dict, own: dict[int, Optional[str]], warmup: int, out: P
 
 def plot(found: dict, own_curves: dict, warmup: int, out: Path):
     """``crossing.png`` / ``.svg`` (the module's docstring). Returns the figure."""
-    fig, (axes,) = fig3._figure(len(fig3.PROTOCOLS))
+    fig, (axes,) = fig3.new_figure(len(fig3.PROTOCOLS))
     seeds = sorted({seed for pair in DESIGN for seed in pair})
     for ax, protocol in zip(axes, fig3.PROTOCOLS):
         for seed in seeds:
@@ -195,8 +191,8 @@ def plot(found: dict, own_curves: dict, warmup: int, out: Path):
                 ax.plot(steps[keep] - warmup, rates[keep], linestyle=STYLES[s % len(STYLES)], color=COLOURS.get(i, "k"), lw=1.8,
                         label=f"start of seed {i}, run seed {s}")
         ax.axvline(FATE_BY, color="k", lw=0.6, ls=":", label=f"{FATE_BY // 1000}k: the crossing runs' end")
-    fig3._success_axes(fig, axes, envs.resolve_env_id("AntMazeHRL2E"), "HRL2E, the start (init_seed) against the run (seed),")
-    fig3._save(fig, out, "crossing")
+    fig3.success_axes(fig, axes, envs.resolve_env_id("AntMazeHRL2E"), "HRL2E, the start (init_seed) against the run (seed),")
+    fig3.save_figure(fig, out, "crossing")
     return fig
 
 

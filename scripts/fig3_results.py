@@ -126,13 +126,11 @@ CSV_COLUMNS = ("step", "success_hrl2e", "success_authors_replan", "mean_return",
 #: its further columns on a task with a movable block (AntPush): the mean over the episodes of the
 #: block's distance from its start at the episode's end, and the share of episodes it left its cell in
 BLOCK_COLUMNS = ("block_distance", "block_moved_share")
-#: the same two under the ``authors-replan`` protocol, where the run evaluated it
-REPLAN_BLOCK_COLUMNS = tuple(f"{column}_authors_replan" for column in BLOCK_COLUMNS)
 #: the pages of ``--out`` that show the tables: the results page and its round log
 PAGES = ("README.md", "rounds.md")
-#: the tables the pages show: the file each is redrawn in, and the start of its header line
 #: the first columns of ``block.md`` (:func:`block_table`), whose header starts the pages' copy
 BLOCK_TABLE_HEADER = ("algo", "seed", "protocol", "first push")
+#: the tables the pages show: the file each is redrawn in, and the start of its header line
 PAGE_TABLES = {
     "statistics.md": "| algo | protocol | steps after the warm-up |",
     "first_success.md": "| algo | protocol | seed ",
@@ -192,23 +190,24 @@ def collect_authors_code(path: Path, seed: int, out: Path) -> str:
 def write_csv(path: Path, histories: dict[str, dict[str, np.ndarray]]) -> None:
     """``<name>.csv``: a row per evaluation under the ``hrl2e`` protocol (:data:`CSV_COLUMNS`), on a
     task with a movable block also :data:`BLOCK_COLUMNS` and, where the run evaluated ``authors-replan``,
-    :data:`REPLAN_BLOCK_COLUMNS` (empty at a step that protocol did not evaluate)."""
+    their :func:`column` under it (empty at a step that protocol did not evaluate)."""
     main = histories["hrl2e"]
     replan = histories.get("authors-replan", {"timesteps": np.zeros(0)})
     replan_at = {step: i for i, step in enumerate(replan["timesteps"].tolist())}
     block, replan_block = "block_distances" in main, "block_distances" in replan
 
     def where_the_block_ended(history: dict, i: Optional[int]) -> list:
-        return ["", ""] if i is None else [_cell(history["block_distances"][i].mean(), 2), float(history["block_moved"][i].mean())]
+        return ["", ""] if i is None else [csv_cell(history["block_distances"][i].mean(), 2), float(history["block_moved"][i].mean())]
 
     with open(path, "w", newline="") as f:
         writer = csv.writer(f)
-        writer.writerow(CSV_COLUMNS + (BLOCK_COLUMNS if block else ()) + (REPLAN_BLOCK_COLUMNS if replan_block else ()))
+        replan_columns = tuple(column(quantity, "authors-replan") for quantity in BLOCK_COLUMNS)
+        writer.writerow(CSV_COLUMNS + (BLOCK_COLUMNS if block else ()) + (replan_columns if replan_block else ()))
         for i, step in enumerate(main["timesteps"].tolist()):
             closest = main["closest_distances"][i].mean() if "closest_distances" in main else None
             j = replan_at.get(step)
-            row = [int(step), float(main["successes"][i].mean()), "" if j is None else _cell(replan["successes"][j].mean()),
-                   round(float(main["results"][i].mean()), 1), _cell(closest, 2)]
+            row = [int(step), float(main["successes"][i].mean()), "" if j is None else csv_cell(replan["successes"][j].mean()),
+                   round(float(main["results"][i].mean()), 1), csv_cell(closest, 2)]
             if block:
                 row += where_the_block_ended(main, i)
             if replan_block:
@@ -227,7 +226,7 @@ def write_episodes(path: Path, episodes: TrainingEpisodes) -> None:
             writer.writerow([i, int(end), round(float(ret), 3), int(length), "" if np.isnan(success) else int(success)])
 
 
-def _cell(value: Optional[float], digits: Optional[int] = None) -> str:
+def csv_cell(value: Optional[float], digits: Optional[int] = None) -> str:
     if value is None:
         return ""
     return str(round(float(value), digits) if digits is not None else float(value))
@@ -344,7 +343,7 @@ def over_seeds(found: dict, warmup: int) -> dict[tuple[str, str], tuple[np.ndarr
     return result
 
 
-def _figure(n_panels: int):
+def new_figure(n_panels: int):
     import matplotlib
 
     matplotlib.use("Agg")
@@ -353,7 +352,7 @@ def _figure(n_panels: int):
     return plt.subplots(1, n_panels, figsize=(5.5 * n_panels, 4), sharey=True, squeeze=False)
 
 
-def _save(fig, out: Path, name: str) -> None:
+def save_figure(fig, out: Path, name: str) -> None:
     """``<name>.png`` and ``.svg``; the same figure gives the same bytes (no date, fixed SVG ids),
     so a redraw from unchanged files leaves git nothing to commit."""
     import matplotlib
@@ -372,7 +371,7 @@ def _papers_points(ax, algos: set[str], paper: Paper) -> None:
                     label=f"paper, {algo.upper()} (mean of 5)")
 
 
-def _success_axes(fig, axes, env_id: str, title: str) -> None:
+def success_axes(fig, axes, env_id: str, title: str) -> None:
     for ax, protocol in zip(axes, PROTOCOLS):
         ax.set_title(f"{protocol!r} protocol")
         ax.set_xlabel("steps after the random warm-up (the paper's x axis)")
@@ -386,7 +385,7 @@ def _success_axes(fig, axes, env_id: str, title: str) -> None:
 
 def plot_seeds(found: dict, warmup: int, env_id: str, out: Path, paper: Paper):
     """``<s>_seeds``: one line per seed and protocol, and the ``paper``'s points. Returns the figure."""
-    fig, (axes,) = _figure(len(PROTOCOLS))
+    fig, (axes,) = new_figure(len(PROTOCOLS))
     for ax, protocol in zip(axes, PROTOCOLS):
         for (algo, seed), per_protocol in sorted(found.items()):
             if protocol in per_protocol:
@@ -396,8 +395,8 @@ def plot_seeds(found: dict, warmup: int, env_id: str, out: Path, paper: Paper):
                 ax.plot(steps[keep] - warmup, rates[keep], style, color=colour(algo), alpha=0.4 + 0.2 * (seed % 3),
                         label=label(algo, seed))
         _papers_points(ax, {ROWS[a][1] for a, _ in found if a in ROWS}, paper)
-    _success_axes(fig, axes, env_id, f"{paper.figure}, every seed,")
-    _save(fig, out, f"{paper.key}_seeds")
+    success_axes(fig, axes, env_id, f"{paper.figure}, every seed,")
+    save_figure(fig, out, f"{paper.key}_seeds")
     return fig
 
 
@@ -406,7 +405,7 @@ def plot_means(found: dict, warmup: int, env_id: str, out: Path, paper: Paper):
     band, and the ``paper``'s points. Returns the figure."""
     from sb3_hrl2e.zoo.plots import draw_mean
 
-    fig, (axes,) = _figure(len(PROTOCOLS))
+    fig, (axes,) = new_figure(len(PROTOCOLS))
     means = over_seeds(found, warmup)
     for ax, protocol in zip(axes, PROTOCOLS):
         for algo in ROWS:
@@ -415,8 +414,8 @@ def plot_means(found: dict, warmup: int, env_id: str, out: Path, paper: Paper):
                 draw_mean(ax, steps, rates, f"{ROWS[algo][0]} ({_seeds(seeds)})", ci=True, limits=(0, 1),
                           color=colour(algo))
         _papers_points(ax, {ROWS[algo][1] for algo, _ in means}, paper)
-    _success_axes(fig, axes, env_id, f"{paper.figure}, mean over seeds and its 95% bootstrap CI,")
-    _save(fig, out, f"{paper.key}_success")
+    success_axes(fig, axes, env_id, f"{paper.figure}, mean over seeds and its 95% bootstrap CI,")
+    save_figure(fig, out, f"{paper.key}_success")
     return fig
 
 
@@ -429,7 +428,7 @@ def plot_returns(returns: dict[tuple[str, int], np.ndarray], env_id: str, out: P
 
     if smooth < 1:
         raise ValueError(f"--smooth must be a number of episodes >= 1, got {smooth}")
-    fig, ((ax,),) = _figure(1)
+    fig, ((ax,),) = new_figure(1)
     for algo in ROWS:
         runs = {seed: r for (a, seed), r in returns.items() if a == algo and len(r) >= smooth}
         if not runs:
@@ -445,7 +444,7 @@ def plot_returns(returns: dict[tuple[str, int], np.ndarray], env_id: str, out: P
     ax.grid(alpha=0.3)
     ax.legend(loc="lower right", fontsize=7, title="mean over seeds, 95% bootstrap CI", title_fontsize=7)
     ax.set_title(f"{paper.returns_figure}: training episode return\non {env_id}")
-    _save(fig, out, f"{paper.returns_key}_return")
+    save_figure(fig, out, f"{paper.returns_key}_return")
     return fig
 
 
@@ -472,11 +471,11 @@ def comparison(found: dict, warmup: int, out: Path, paper: Paper) -> None:
         writer = csv.writer(f)
         writer.writerow(["algo", "seed", "protocol", "steps_after_warmup", "env_steps", f"paper_{paper.key}", "ours"])
         for (algo, seed, protocol, x), ours in at_papers_points(found, warmup, paper).items():
-            writer.writerow([algo, seed, protocol, x, x + warmup, papers_curve(algo, paper)[x], _cell(ours)])
+            writer.writerow([algo, seed, protocol, x, x + warmup, papers_curve(algo, paper)[x], csv_cell(ours)])
     print(f"wrote {out}/comparison.csv")
 
 
-def _markdown(header: list[str], rows: list[list[str]]) -> str:
+def markdown_table(header: list[str], rows: list[list[str]]) -> str:
     lines = ["| " + " | ".join(header) + " |", "|---|" + "---:|" * (len(header) - 1)]
     return "\n".join(lines + ["| " + " | ".join(cells) + " |" for cells in rows]) + "\n"
 
@@ -500,7 +499,7 @@ def table(found: dict, warmup: int, out: Path, paper: Paper) -> None:
                 key = (algo, seed, protocol, x)
                 cells.append("-" if key not in points else "not reached" if points[key] is None else f"{points[key]:.2f}")
             rows.append(cells)
-    (out / "comparison.md").write_text(_markdown(header, rows))
+    (out / "comparison.md").write_text(markdown_table(header, rows))
     print(f"wrote {out}/comparison.md")
 
 
@@ -553,8 +552,17 @@ def statistics_table(found: dict, warmup: int, out: Path, paper: Paper) -> None:
               f"{r['n_seeds']} of {r['seeds_run']}", interval(r, "mean", "mean_ci_low", "mean_ci_high"),
               interval(r, "iqm", "iqm_ci_low", "iqm_ci_high"), interval(r, "p_hrl2e_better", "p_ci_low", "p_ci_high")]
              for r in rows if r["n_seeds"]]
-    (out / "statistics.md").write_text(_markdown(header, cells))
+    (out / "statistics.md").write_text(markdown_table(header, cells))
     print(f"wrote {out}/statistics.csv and statistics.md")
+
+
+def first_success_after(steps: np.ndarray, rates: np.ndarray, warmup: int) -> Optional[tuple[Optional[int], int]]:
+    """(the first evaluation with a positive rate or None, the last evaluation), in steps after the
+    warm-up, of the evaluations from the warm-up on; None when there are none."""
+    keep = steps >= warmup
+    if not keep.any():
+        return None
+    return first_success(steps[keep] - warmup, rates[keep]), int(steps[keep][-1] - warmup)
 
 
 def first_success_table(found: dict, warmup: int, out: Path) -> None:
@@ -565,10 +573,8 @@ def first_success_table(found: dict, warmup: int, out: Path) -> None:
     firsts = {}
     for (algo, seed), per_protocol in sorted(found.items()):
         for protocol, (steps, rates) in per_protocol.items():
-            keep = steps >= warmup
-            if not keep.any():
-                continue
-            firsts[(algo, protocol, seed)] = (first_success(steps[keep] - warmup, rates[keep]), int(steps[keep][-1] - warmup))
+            if (first_and_last := first_success_after(steps, rates, warmup)) is not None:
+                firsts[(algo, protocol, seed)] = first_and_last
     with open(out / "first_success.csv", "w", newline="") as f:
         writer = csv.writer(f)
         writer.writerow(["algo", "seed", "protocol", "first_success", "last_evaluation"])
@@ -588,7 +594,7 @@ def first_success_table(found: dict, warmup: int, out: Path) -> None:
             reached = sum(first is not None for first, _ in mine.values())
             rows.append([ROWS[algo][0], f"`{protocol}`", *cells, f"{reached} of {len(mine)}"])
     header = ["algo", "protocol", *[f"seed {seed}" for seed in seeds], "seeds with a success"]
-    (out / "first_success.md").write_text(_markdown(header, rows))
+    (out / "first_success.md").write_text(markdown_table(header, rows))
     print(f"wrote {out}/first_success.csv and first_success.md")
 
 
@@ -622,7 +628,7 @@ def block_table(out: Path, warmup: int, paper: Paper) -> bool:
         writer.writerow(["algo", "seed", "protocol", "steps_after_warmup", "block_moved_share", "block_distance"])
         writer.writerows(rows)
     header = [*BLOCK_TABLE_HEADER, *[f"{point // 1000}k" for point in points], "last evaluation"]
-    (out / "block.md").write_text(_markdown(header, lines))
+    (out / "block.md").write_text(markdown_table(header, lines))
     print(f"wrote {out}/block.csv and block.md")
     return True
 
