@@ -1,6 +1,6 @@
 """A run continued with ``-i`` saves checkpoints while it trains (``--save-freq``) and keeps counting steps."""
 
-from sb3_hrl2e import HIRO
+from sb3_hrl2e import HIRO, HRL2E
 from sb3_hrl2e.zoo import train
 
 TINY = ["learning_starts:50", "batch_size:16", "buffer_size:1000", "policy_kwargs:dict(net_arch=[16])"]
@@ -18,7 +18,7 @@ def test_a_continued_run_saves_checkpoints_at_the_multiples_of_save_freq_of_the_
     assert checkpoint.num_timesteps == 200 and "learn" not in vars(checkpoint) and "learn" not in vars(HIRO)
 
 
-def test_i_refuses_a_missing_or_unreadable_agent_before_making_a_run_folder(tmp_path):
+def test_i_refuses_a_missing_unreadable_or_other_algorithms_agent_before_making_a_run_folder(tmp_path):
     import pytest
 
     common = ["--algo", "hiro", "--env", "PointMaze_UMaze-v3", "-f", str(tmp_path / "logs"), "-n", "10"]
@@ -29,6 +29,10 @@ def test_i_refuses_a_missing_or_unreadable_agent_before_making_a_run_folder(tmp_
     truncated.write_bytes(truncated.read_bytes()[:200])  # as a kill during a copy leaves it
     with pytest.raises(SystemExit, match=r"truncated.zip is not a readable agent .zip"):
         train.main([*common, "-i", str(truncated)])
+    other = tmp_path / "hrl2e.zip"
+    HRL2E("AntMaze", buffer_size=100, policy_kwargs=dict(net_arch=[8])).save(other)
+    with pytest.raises(SystemExit, match=r"-i .*hrl2e.zip: an agent saved by HRL2E, but --algo hiro trains HIRO: pass --algo hrl2e to continue it"):
+        train.main([*common, "-i", str(other)])
     assert not (tmp_path / "logs").exists()
 
 

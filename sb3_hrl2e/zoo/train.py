@@ -97,8 +97,9 @@ def eval_protocols(algo: str, env_id: str, primary: str) -> tuple[str, ...]:
 def zoo_argv(argv: Sequence[str]) -> list[str]:
     """The zoo's ``train`` arguments for our launcher's ``argv``; raises ``ValueError`` for an
     unknown algorithm, environment or hyperparameter key, a bad hyperparameter value (naming
-    the accepted ones), or a ``-i`` file that is not an agent ``.zip`` or whose replay buffers
-    were overwritten by a later checkpoint, before the zoo creates a run folder
+    the accepted ones), or a ``-i`` file that is not an agent ``.zip``, was saved by another
+    algorithm than ``--algo`` or whose replay buffers were overwritten by a later checkpoint,
+    before the zoo creates a run folder
     (``FileNotFoundError`` for a ``-i`` file that does not exist)."""
     import envs
     from sb3_hrl2e.zoo import register
@@ -114,6 +115,7 @@ def zoo_argv(argv: Sequence[str]) -> list[str]:
         _check_entry(known.algo, env_id, conf, params, known.hyperparams)
     if known.trained_agent:
         check_trained_agent(known.trained_agent)
+        _check_agent_algorithm(known.trained_agent, known.algo)
     out = [*rest, "--algo", known.algo, "--env", env_id, "--conf-file", conf]
     out += ["--trained-agent", known.trained_agent] if known.trained_agent else []
     out += ["--gym-packages", "envs", *[p for p in known.gym_packages if p != "envs"]]
@@ -121,6 +123,23 @@ def zoo_argv(argv: Sequence[str]) -> list[str]:
     if known.hyperparams:
         out += ["-params", *known.hyperparams]
     return out
+
+
+def _check_agent_algorithm(agent: str, algo: str) -> None:
+    """Refuse ``-i agent`` saved by another algorithm than ``--algo algo``, naming the ``--algo``
+    that continues it (read from the zip's JSON data, nothing unpickled).
+
+    :raises ValueError: naming the agent's algorithm and the flag to pass
+    """
+    from sb3_hrl2e.common.safe_load import read_agent_data
+    from sb3_hrl2e.zoo.register import ALGORITHMS
+
+    saved_by, expected = read_agent_data(agent).get("algorithm_name"), ALGORITHMS[algo].__name__
+    if saved_by == expected:
+        return
+    flag = next((name for name, algorithm in ALGORITHMS.items() if algorithm.__name__ == saved_by), None)
+    hint = f"pass --algo {flag} to continue it" if flag else f"-i continues agents saved by one of {sorted(ALGORITHMS)}"
+    raise ValueError(f"-i {agent}: an agent saved by {saved_by or 'another library (it records no sb3-hrl2e algorithm)'}, but --algo {algo} trains {expected}: {hint}")
 
 
 def _check_entry(algo: str, env_id: str, conf: str, params: dict, params_text: Optional[list[str]]) -> None:
