@@ -139,7 +139,8 @@ def _check_agent_algorithm(agent: str, algo: str) -> None:
         return
     flag = next((name for name, algorithm in ALGORITHMS.items() if algorithm.__name__ == saved_by), None)
     hint = f"pass --algo {flag} to continue it" if flag else f"-i continues agents saved by one of {sorted(ALGORITHMS)}"
-    raise ValueError(f"-i {agent}: an agent saved by {saved_by or 'another library (it records no sb3-hrl2e algorithm)'}, but --algo {algo} trains {expected}: {hint}")
+    saver = saved_by or "another library (it records no sb3-hrl2e algorithm)"
+    raise ValueError(f"-i {agent}: an agent saved by {saver}, but --algo {algo} trains {expected}: {hint}")
 
 
 def _check_entry(algo: str, env_id: str, conf: str, params: dict, params_text: Optional[list[str]]) -> None:
