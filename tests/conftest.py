@@ -1,5 +1,5 @@
-"""Test settings: one torch thread (small nets run ~20x faster on these CPUs), EGL rendering, a
-GL-availability probe that runs in a subprocess, only when a test asks for it, and no matplotlib
+"""Test settings: one torch thread (small nets run ~20x faster on these CPUs), MKL's CPU-independent
+kernels (``MKL_CBWR=COMPATIBLE``), EGL rendering, a GL-availability probe that runs in a subprocess, only when a test asks for it, and no matplotlib
 figure left open from one test to the next (the figures tests inspect stay theirs)."""
 
 import functools
@@ -10,6 +10,10 @@ import sys
 import pytest
 
 os.environ.setdefault("MUJOCO_GL", "egl")
+# MKL picks its kernels by CPU (AVX-512 on Intel, a generic path on AMD), and their rounding tips
+# the ant's 1500-step episodes apart: agents/hac.zip's recorded returns (made on AMD EPYC) replay
+# exactly on an Intel Xeon only with these kernels, which MKL reads at its first call
+os.environ.setdefault("MKL_CBWR", "COMPATIBLE")
 
 import torch  # noqa: E402
 
