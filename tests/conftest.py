@@ -1,6 +1,7 @@
 """Test settings: one torch thread (small nets run ~20x faster on these CPUs), MKL's CPU-independent
-kernels (``MKL_CBWR=COMPATIBLE``), EGL rendering, a GL-availability probe that runs in a subprocess, only when a test asks for it, and no matplotlib
-figure left open from one test to the next (the figures tests inspect stay theirs)."""
+kernels (``MKL_CBWR=COMPATIBLE``), EGL rendering, a GL-availability probe that runs in a subprocess,
+only when a test asks for it, and no matplotlib figure left open from one test to the next (the
+figures tests inspect stay theirs)."""
 
 import functools
 import os
