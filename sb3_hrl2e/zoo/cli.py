@@ -28,7 +28,7 @@ def _infer_algo(path: Path) -> str:
     elsewhere (``agents/``) the one that saved it (``algorithm_name`` in its JSON data, read
     without unpickling anything)."""
     from sb3_hrl2e.common.safe_load import read_agent_data
-    from sb3_hrl2e.zoo.register import ALGORITHMS
+    from sb3_hrl2e.zoo.register import ALGORITHMS, algo_named
 
     for part in reversed(path.resolve().parts[:-1]):
         if part in ALGORITHMS:
@@ -37,9 +37,8 @@ def _infer_algo(path: Path) -> str:
         saved_by = read_agent_data(path).get("algorithm_name")
     except ValueError:
         saved_by = None
-    for name, algorithm in ALGORITHMS.items():
-        if algorithm.__name__ == saved_by:
-            return name
+    if (algo := algo_named(saved_by)) is not None:
+        return algo
     raise ValueError(f"cannot tell the algorithm of {path} from its folders nor its data: pass --algo, one of {sorted(ALGORITHMS)}")
 
 

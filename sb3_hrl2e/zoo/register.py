@@ -18,7 +18,7 @@ import os
 import sys
 import sysconfig
 from pathlib import Path
-from typing import Any, Iterator, Sequence
+from typing import Any, Iterator, Optional, Sequence
 
 import yaml
 
@@ -98,6 +98,12 @@ def check_algo(algo: str) -> type:
     if algo not in ALGORITHMS:
         raise ValueError(f"Unknown algorithm {algo!r}: expected one of {sorted(ALGORITHMS)}")
     return ALGORITHMS[algo]
+
+
+def algo_named(class_name: Optional[str]) -> Optional[str]:
+    """The ``--algo`` of the algorithm class called ``class_name`` (an agent's ``algorithm_name``),
+    or None for a name that is none of ours."""
+    return next((algo for algo, algorithm in ALGORITHMS.items() if algorithm.__name__ == class_name), None)
 
 
 def config_path(algo: str) -> Path:

@@ -132,12 +132,12 @@ def _check_agent_algorithm(agent: str, algo: str) -> None:
     :raises ValueError: naming the agent's algorithm and the flag to pass
     """
     from sb3_hrl2e.common.safe_load import read_agent_data
-    from sb3_hrl2e.zoo.register import ALGORITHMS
+    from sb3_hrl2e.zoo.register import ALGORITHMS, algo_named
 
     saved_by, expected = read_agent_data(agent).get("algorithm_name"), ALGORITHMS[algo].__name__
     if saved_by == expected:
         return
-    flag = next((name for name, algorithm in ALGORITHMS.items() if algorithm.__name__ == saved_by), None)
+    flag = algo_named(saved_by)
     hint = f"pass --algo {flag} to continue it" if flag else f"-i continues agents saved by one of {sorted(ALGORITHMS)}"
     saver = saved_by or "another library (it records no sb3-hrl2e algorithm)"
     raise ValueError(f"-i {agent}: an agent saved by {saver}, but --algo {algo} trains {expected}: {hint}")
