@@ -221,6 +221,8 @@ def test_launcher_trains_in_zoo_layout_and_evaluate_prints_success(algo, tmp_pat
     model_path = run / "hrl2e-AntMaze-v0.zip"
     assert model_path.is_file() and (run / "evaluations.npz").is_file()
     assert (run / "hrl2e-AntMaze-v0" / "config.yml").is_file()
+    machine = yaml.safe_load((run / "hrl2e-AntMaze-v0" / "machine.yml").read_text())
+    assert machine["torch_threads"] == 1 and machine["environment"]["MKL_CBWR"] == "COMPATIBLE"  # tests/conftest.py
     model = register.ALGORITHMS[algo].load(model_path)
     assert model.num_timesteps == 300
     capsys.readouterr()

@@ -10,6 +10,8 @@ import glob
 import os
 from typing import Iterator, Optional
 
+import yaml
+
 from rl_zoo3.exp_manager import ExperimentManager
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import CheckpointCallback, EvalCallback, ProgressBarCallback
@@ -17,7 +19,12 @@ from stable_baselines3.common.vec_env import DummyVecEnv
 
 from sb3_hrl2e.common.callbacks import ProtocolEvalCallback, RunStepMultiples
 from sb3_hrl2e.common.io import REPLAY_BUFFER_FILE, buffers_saved_at
+from sb3_hrl2e.common.machine import machine_info
 from sb3_hrl2e.common.progress import progress_callback
+
+
+#: the run's machine record, beside the zoo's config.yml and args.yml
+MACHINE_FILE = "machine.yml"
 
 
 class ResumableCheckpointCallback(CheckpointCallback):
@@ -122,6 +129,9 @@ class ContinuingExperimentManager(ExperimentManager):
       ``eval_protocols[1:]`` on its own env and in its own ``evaluations_<protocol>.npz``;
     - ``--progress`` with stdout off a terminal (a log file, a pipe) gives :class:`TrainingProgress`'s
       few lines in place of the zoo's bar, which a file gets once, at its last state.
+    - beside the zoo's ``config.yml`` and ``args.yml``, ``<env name>/machine.yml`` records the CPU,
+      the kernel settings and the versions the run computed with: a run repeats bit for bit only
+      on the same kernels (:mod:`sb3_hrl2e.common.machine`).
 
     :param eval_protocols: protocol names, the primary first (the one ``--eval-protocol`` set up
         the zoo's evaluation env for); the zoo's ``ExperimentManager`` arguments follow
@@ -170,6 +180,13 @@ class ContinuingExperimentManager(ExperimentManager):
         for name in others:
             envs[name] = [make_evaluation_env(self.env_name.gym_id, name, **self.eval_env_overrides) for _ in range(n_episodes)]
         return envs
+
+    def _save_config(self, saved_hyperparams: dict) -> None:
+        """The zoo's ``config.yml``, ``args.yml`` and ``command.txt``, and ``machine.yml``: the CPU,
+        kernel settings and versions the run computes with (:func:`~sb3_hrl2e.common.machine.machine_info`)."""
+        super()._save_config(saved_hyperparams)
+        with open(os.path.join(self.params_path, MACHINE_FILE), "w") as f:
+            yaml.safe_dump(machine_info(), f, sort_keys=False)
 
     def save_trained_model(self, model: BaseAlgorithm) -> None:
         """The zoo's save at the end of training, with the buffers in ``replay_buffer.npz``."""

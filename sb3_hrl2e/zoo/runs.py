@@ -11,6 +11,8 @@ The zoo writes one folder per run, ``<folder>/<algo>/<env name>_<run>/``, holdin
   one row per training episode, its return ``r``, length ``l``, wall time ``t`` and ``is_success``;
 - ``<env name>/args.yml`` and ``<env name>/config.yml``: the zoo's arguments (``seed``,
   ``trained_agent`` of a run continued with ``-i``) and hyperparameters (``learning_starts``).
+- ``<env name>/machine.yml`` (:mod:`sb3_hrl2e.common.machine`): the CPU, kernel settings and
+  versions the run computed with.
 
 A run continued with ``-i`` (a new run folder) is joined to the run it continues.
 
