@@ -21,7 +21,9 @@ the share of episodes in which it left its cell; the same two under ``authors-re
 ``block_distance_authors_replan,block_moved_share_authors_replan``), its evaluations, ``<algo>_seed<N>_evaluations.npz`` and
 ``<algo>_seed<N>_evaluations_authors-replan.npz``, and its training episodes from the run's SB3
 Monitor file, ``<algo>_seed<N>_episodes.csv`` with ``episode,end_step,return,length,success``
-(all joined across ``-i`` continuations, :mod:`sb3_hrl2e.zoo.runs`). The authors' own loop's CSVs
+(all joined across ``-i`` continuations, :mod:`sb3_hrl2e.zoo.runs`), and, where its run folders
+recorded it, ``<algo>_seed<N>_machine.yml``: per run folder of the chain, the step it began at and
+the machine it computed on (:func:`sb3_hrl2e.zoo.runs.machines`). The authors' own loop's CSVs
 (``--authors-code SEED=CSV``, :func:`collect_authors_code`) are filed as ``authors-code_seed<N>.csv``
 (``step,success_authors_replan,wall_s``, their ``evaluate()``) and drawn too. Runs of the earlier preset (code 6326ba2), and round D's run of the authors' loop from a random
 start (``authors-code-earlier_seed1.csv``), are filed as ``<algo>-earlier_seed<N>...``: they are drawn
@@ -63,10 +65,11 @@ from pathlib import Path
 from typing import NamedTuple, Optional
 
 import numpy as np
+import yaml
 
 import envs
 from sb3_hrl2e.zoo import register
-from sb3_hrl2e.zoo.runs import TrainingEpisodes, evaluation_history, final_runs, seed_of, training_episodes
+from sb3_hrl2e.zoo.runs import TrainingEpisodes, evaluation_history, final_runs, machines, seed_of, training_episodes
 from sb3_hrl2e.zoo.metrics import first_success, improvement_estimate, iqm_estimate, mean_estimate
 
 
@@ -158,6 +161,9 @@ def collect(run: Path, algo: str, out: Path, name: Optional[str] = None) -> str:
         write_episodes(out / f"{name}_episodes.csv", training_episodes(run))
     except FileNotFoundError as error:
         print(f"{name}: no training episodes ({error})")
+    computed_on = machines(run)
+    if any(part["machine"] for part in computed_on):
+        (out / f"{name}_machine.yml").write_text(yaml.safe_dump(computed_on, sort_keys=False))
     main = histories["hrl2e"]
     print(f"{name}: {len(main['timesteps'])} evaluations up to step {int(main['timesteps'][-1])}, protocols {sorted(histories)}")
     return name

@@ -175,9 +175,13 @@ def test_collect_writes_the_training_episodes_and_fig3c_draws_their_mean(tmp_pat
     fig3 = _script()
     out = tmp_path / "fig3"
     out.mkdir()
-    assert fig3.collect(_zoo_run(tmp_path, 1, ["-10.0,100,1.0,False", "-4.0,50,2.0,True", "-6.0,100,3.0,False"]), "hrl2e", out) \
-        == "hrl2e_seed1"
+    first = _zoo_run(tmp_path, 1, ["-10.0,100,1.0,False", "-4.0,50,2.0,True", "-6.0,100,3.0,False"])
+    (first / "hrl2e-AntMazeHRL2E-v0" / "machine.yml").write_text(yaml.safe_dump({"cpu": "Intel(R) Xeon(R)"}))
+    assert fig3.collect(first, "hrl2e", out) == "hrl2e_seed1"
     fig3.collect(_zoo_run(tmp_path, 2, ["-20.0,100,1.0,False", "-8.0,100,2.0,False"]), "hrl2e", out)
+    assert yaml.safe_load((out / "hrl2e_seed1_machine.yml").read_text()) == [
+        {"run": first.name, "from_step": 0, "machine": {"cpu": "Intel(R) Xeon(R)"}}]
+    assert not (out / "hrl2e_seed2_machine.yml").exists()  # its run recorded none
     with open(out / "hrl2e_seed1_episodes.csv") as f:
         assert list(csv.reader(f)) == [list(fig3.EPISODE_COLUMNS), ["1", "100", "-10.0", "100", "0"], ["2", "150", "-4.0", "50", "1"],
                                        ["3", "250", "-6.0", "100", "0"]]

@@ -1,4 +1,5 @@
-"""sb3_hrl2e.zoo.runs: training episodes from the zoo's Monitor files, joined across -i continuations."""
+"""sb3_hrl2e.zoo.runs: training episodes from the zoo's Monitor files, and the machines a run computed
+on, joined across -i continuations."""
 
 from collections import OrderedDict
 
@@ -6,7 +7,7 @@ import numpy as np
 import pytest
 import yaml
 
-from sb3_hrl2e.zoo.runs import describe_steps, training_episodes
+from sb3_hrl2e.zoo.runs import describe_steps, machines, training_episodes
 
 ENV = "hrl2e-AntMazeHRL2E-v0"
 HEADER = '#{"t_start": 1797594060.0, "env_id": "hrl2e/AntMazeHRL2E-v0"}\nr,l,t,is_success\n'
@@ -37,6 +38,16 @@ def test_a_continued_run_follows_the_episodes_before_its_checkpoint(tmp_path):
     episodes = training_episodes(second)
     np.testing.assert_allclose(episodes.returns, [-1.0, -2.0, -4.0, -5.0])
     assert episodes.end_steps.tolist() == [100, 200, 250, 350]
+
+
+def test_each_part_of_a_continued_run_names_its_machine_and_the_step_it_began_at(tmp_path):
+    first = _run(tmp_path, 1, [(-1.0, 100, False)])  # made before runs recorded their machine
+    np.savez(first / "evaluations.npz", timesteps=np.array([100]))
+    second = _run(tmp_path, 2, [(-2.0, 100, False)], str(first / "rl_model_200_steps.zip"))
+    record = {"cpu": "AMD EPYC 7B13", "cpu_flags": ["avx2", "fma"], "environment": {"MKL_CBWR": "COMPATIBLE"}}
+    (second / ENV / "machine.yml").write_text(yaml.safe_dump(record))
+    assert machines(second) == [{"run": first.name, "from_step": 0, "machine": None},
+                                {"run": second.name, "from_step": 200, "machine": record}]
 
 
 def test_missing_or_foreign_monitor_files_are_named(tmp_path):

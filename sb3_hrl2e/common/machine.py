@@ -16,6 +16,8 @@ import platform
 from importlib import metadata
 from typing import Any, Optional
 
+#: the machine record of a zoo run, in its ``<env name>/`` folder beside the zoo's ``config.yml``
+MACHINE_FILE = "machine.yml"
 #: environment variables that change the kernels or the threads a run computes with
 KERNEL_VARIABLES = ("MKL_CBWR", "MKL_NUM_THREADS", "OMP_NUM_THREADS", "CUBLAS_WORKSPACE_CONFIG")
 #: distributions whose version goes in the record

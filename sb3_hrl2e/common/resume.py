@@ -19,12 +19,8 @@ from stable_baselines3.common.vec_env import DummyVecEnv
 
 from sb3_hrl2e.common.callbacks import ProtocolEvalCallback, RunStepMultiples
 from sb3_hrl2e.common.io import REPLAY_BUFFER_FILE, buffers_saved_at
-from sb3_hrl2e.common.machine import machine_info
+from sb3_hrl2e.common.machine import MACHINE_FILE, machine_info
 from sb3_hrl2e.common.progress import progress_callback
-
-
-#: the run's machine record, beside the zoo's config.yml and args.yml
-MACHINE_FILE = "machine.yml"
 
 
 class ResumableCheckpointCallback(CheckpointCallback):

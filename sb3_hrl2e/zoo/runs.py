@@ -32,6 +32,8 @@ from typing import Any, NamedTuple, Optional
 
 import numpy as np
 
+from sb3_hrl2e.common.machine import MACHINE_FILE
+
 #: the x-axis of evaluations, by ``after_warmup``
 X_AXIS = {False: "environment steps", True: "steps after the random warm-up (learning_starts)"}
 #: what :func:`evaluation_history` reads from an evaluations ``.npz`` (each where the file has it)
@@ -104,6 +106,23 @@ def continued_from(run: str | os.PathLike) -> Optional[Path]:
     ``trained_agent`` in its ``args.yml``), if that folder has evaluations; else None."""
     agent = _trained_agent(run)
     return agent.parent if agent is not None and (agent.parent / "evaluations.npz").is_file() else None
+
+
+def machines(run: str | os.PathLike) -> list[dict[str, Any]]:
+    """Where a run computed, with the runs it continues (``-i``), first run first: per run folder
+    ``run`` (its name), ``from_step`` (0, or the step of the checkpoint it continued) and ``machine``
+    (its ``<env name>/machine.yml``, :func:`sb3_hrl2e.common.machine.machine_info`; None for a run
+    made before runs recorded it)."""
+    chain, folder = [], Path(run)
+    while folder is not None:
+        agent = _trained_agent(folder)
+        try:
+            machine = _zoo_yaml(folder, MACHINE_FILE)
+        except FileNotFoundError:
+            machine = None
+        chain.append({"run": folder.name, "from_step": 0 if agent is None else _resumed_at(agent), "machine": machine})
+        folder = continued_from(folder)
+    return chain[::-1]
 
 
 def evaluation_history(run: str | os.PathLike, protocol: Optional[str] = None) -> dict[str, np.ndarray]:
