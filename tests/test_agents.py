@@ -7,6 +7,7 @@ collects another return."""
 
 import json
 from pathlib import Path
+from typing import Optional
 
 import numpy as np
 import pytest
@@ -41,7 +42,15 @@ def check_recorded_success(agent: Path, report: Path) -> None:
            if abs(replayed_return - recorded_return) > RETURN_TOLERANCE * abs(recorded_return)]
     assert len(off) <= 1, (
         f"{agent}: {len(off)} of {recorded['n_episodes']} episodes' returns differ from those recorded in "
-        f"{recorded_path.name} by more than {RETURN_TOLERANCE:.0%} (episode, replayed, recorded): {off}")
+        f"{recorded_path.name} by more than {RETURN_TOLERANCE:.0%} (episode, replayed, recorded): {off}; "
+        f"recorded on {_kernels(recorded.get('machine'))}, replayed on {_kernels(replayed['machine'])}")
+
+
+def _kernels(machine: Optional[dict]) -> str:
+    """The CPU and MKL kernel setting of an evaluation's ``machine`` record, in words."""
+    if not machine:
+        return "a machine it does not record"
+    return f"{machine['cpu']} ({', '.join(machine['cpu_flags']) or 'no kernel flags read'}; MKL_CBWR={machine['environment'].get('MKL_CBWR', 'unset')})"
 
 
 @pytest.mark.skipif(not list(AGENTS.glob("*.zip")), reason="agents/ holds no agent yet")
@@ -104,7 +113,11 @@ def test_the_check_passes_a_faithful_record_and_fails_a_wrong_one(tmp_path):
         check_recorded_success(agent, tmp_path / "replayed.json")
     halved = [0.5 * episode_return for episode_return in recorded["returns"]]
     agent.with_suffix(".evaluation.json").write_text(json.dumps({**recorded, "returns": halved}))
-    with pytest.raises(AssertionError, match=r"2 of 2 episodes' returns differ .* by more than 10%"):
+    with pytest.raises(AssertionError, match=r"2 of 2 episodes' returns differ .* by more than 10%.*; recorded on .*MKL_CBWR=COMPATIBLE\), "
+                                             r"replayed on .*MKL_CBWR=COMPATIBLE\)"):
+        check_recorded_success(agent, tmp_path / "replayed.json")
+    agent.with_suffix(".evaluation.json").write_text(json.dumps({**recorded, "returns": halved, "machine": None}))
+    with pytest.raises(AssertionError, match=r"recorded on a machine it does not record, replayed on "):
         check_recorded_success(agent, tmp_path / "replayed.json")
     one_off = [halved[0], *recorded["returns"][1:]]
     agent.with_suffix(".evaluation.json").write_text(json.dumps({**recorded, "returns": one_off}))

@@ -230,6 +230,7 @@ def test_launcher_trains_in_zoo_layout_and_evaluate_prints_success(algo, tmp_pat
     assert "success rate" in capsys.readouterr().out
     report = json.loads((tmp_path / "e.json").read_text())
     assert report["algo"] == algo and report["env"] == "hrl2e/AntMaze-v0" and 0.0 <= report["success_rate"] <= 1.0
+    assert report["machine"]["environment"]["MKL_CBWR"] == "COMPATIBLE"  # the kernels its returns were computed with
     # the README's form: the latest zoo run of --algo on --env under -f
     cli_main(["evaluate", "--algo", algo, "--env", "AntMaze", "-f", str(logs), "-n", "1", "--max-episode-steps", "20"])
     assert "success rate" in capsys.readouterr().out

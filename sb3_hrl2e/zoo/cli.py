@@ -122,8 +122,11 @@ def evaluate(path: str | os.PathLike, algo: Optional[str] = None, env: Optional[
     overrides its horizon); printed, written as JSON (default: ``<model>.evaluation.json``), and
     returned as a dict. On a task with a movable block (AntPush, AntFall) also where the block ended:
     per episode ``block_distances`` (from its start) and ``block_moved`` (it left its cell), their
-    ``mean_block_distance`` and ``block_moved_share``."""
+    ``mean_block_distance`` and ``block_moved_share``. The JSON's ``machine`` records the CPU and kernel
+    settings the episodes were computed with (:func:`sb3_hrl2e.common.machine.machine_info`): the
+    same seeds replay the same returns only on the same kernels."""
     from sb3_hrl2e.common.evaluation import evaluate_success, get_protocol, make_evaluation_env
+    from sb3_hrl2e.common.machine import machine_info
     from sb3_hrl2e.common.progress import progress
     from sb3_hrl2e.zoo.metrics import CONFIDENCE, success_interval
 
@@ -144,6 +147,7 @@ def evaluate(path: str | os.PathLike, algo: Optional[str] = None, env: Optional[
         "seed": seed, "success_rate": result.success_rate,
         "success_interval": {"method": "wilson", "confidence": CONFIDENCE, "low": rate.low, "high": rate.high},
         "mean_return": result.mean_return, "successes": result.successes, "returns": result.returns, "lengths": result.lengths,
+        "machine": machine_info(),
     }
     block = ""
     if result.block_distances:
