@@ -34,7 +34,6 @@ import torch as th
 from stable_baselines3.common.utils import polyak_update
 from torch import nn
 
-import envs
 from sb3_hrl2e import HRL2E
 from sb3_hrl2e.common.correction import off_policy_correction, sample_candidate_goals
 from sb3_hrl2e.common.wrappers import make_goal_conditioned_env

@@ -47,7 +47,6 @@ import torch as th
 import yaml
 from stable_baselines3 import TD3
 
-import envs
 from sb3_hrl2e import HIRO, HRL2E
 from sb3_hrl2e.common.numerics import subnormals_flushed
 from sb3_hrl2e.common.wrappers import make_goal_conditioned_env

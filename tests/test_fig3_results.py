@@ -375,7 +375,6 @@ def test_a_redraw_from_the_same_files_writes_the_same_bytes(tmp_path):
 
 
 def test_the_authors_loops_csv_is_filed_one_step_off_theirs_and_checked(tmp_path, monkeypatch, capsys):
-    fig3 = _script()
     theirs = tmp_path / "seed0.csv"
     theirs.write_text("step,success_rate,wall_s\n110001,0.0,780\n120001,0.05,1496\n")
     out = tmp_path / "fig3"

@@ -185,8 +185,7 @@ def test_subgoal_reach_issues_subgoals_near_the_ant_and_stores_actions_relative_
 def test_stored_transitions_follow_the_sparse_rules():
     model = HAC(PointEnv(), **SMALL)
     model.learn(300)
-    penalty = -model.high_level_q_bound
-    for buffer, penalty in ((model.replay_buffer, None), (model.high_level_replay_buffer, penalty)):
+    for buffer, penalty in ((model.replay_buffer, None), (model.high_level_replay_buffer, -model.high_level_q_bound)):
         n = buffer.size()
         rewards, dones = buffer.rewards[:n, 0], buffer.dones[:n, 0]
         allowed = {-1.0, 0.0} | ({np.float32(penalty)} if penalty else set())

@@ -20,12 +20,7 @@ from sb3_hrl2e.common.io import CheckedSaveLoadMixin
 from sb3_hrl2e.common.numerics import check_finite, subnormals_flushed, zero_subnormal_state
 from sb3_hrl2e.common.playing import PlayingMixin
 from sb3_hrl2e.common.progress import progress_callback
-from sb3_hrl2e.common.wrappers import (
-    GoalConditionedAntWrapper,
-    goal_spec,
-    make_goal_conditioned_env,
-    subgoal_bounds,
-)
+from sb3_hrl2e.common.wrappers import GoalConditionedAntWrapper, goal_spec, make_goal_conditioned_env
 
 
 def as_schedule(value: Union[float, Schedule]) -> Schedule:
