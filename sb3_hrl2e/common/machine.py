@@ -1,7 +1,7 @@
 """What a run's arithmetic depended on: the CPU, the BLAS kernel path and the library versions.
 
 A run repeats bit for bit only on the same kernels. MKL picks its matrix kernels by CPU (AVX-512 on
-an Intel Xeon, AVX2 on an AMD EPYC) unless ``MKL_CBWR`` pins one, and the ant's contacts carry a
+an Intel Xeon, a generic path on an AMD EPYC) unless ``MKL_CBWR`` pins one, and the ant's contacts carry a
 last-bit difference of the policy's output into another walk within an episode. The same start,
 weights equal bit for bit, played 20 evaluation episodes to means of -23993.6 (MKL's default,
 AVX-512), -23994.8 (``MKL_CBWR=AVX2``) and -24003.3 (``MKL_CBWR=COMPATIBLE``) on one Intel Xeon
