@@ -27,7 +27,7 @@ PACKAGES = ("torch", "numpy", "mujoco", "gymnasium", "gymnasium-robotics", "stab
 KERNEL_FLAGS = ("avx2", "avx512f", "fma")
 
 
-def _cpu(cpuinfo: str = "/proc/cpuinfo") -> tuple[str, list[str]]:
+def _cpu(cpuinfo: str) -> tuple[str, list[str]]:
     """The CPU's model name and which of :data:`KERNEL_FLAGS` it has (from ``cpuinfo`` on Linux;
     elsewhere ``platform.processor()`` and no flags)."""
     try:
