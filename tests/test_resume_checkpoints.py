@@ -58,3 +58,51 @@ def test_buffers_of_an_older_format_belong_to_the_agent_saved_last_before_them(t
     check_buffers_match(tmp_path / "rl_model_150_steps.zip")
     with pytest.raises(ValueError, match=r"the agent of step 100, but .* holds the replay buffers of step 150"):
         check_buffers_match(tmp_path / "rl_model_100_steps.zip")
+
+
+def test_resume_starts_a_run_continues_it_from_its_latest_agent_with_buffers_and_stops_at_its_total(tmp_path, capsys):
+    import shutil
+
+    from sb3_hrl2e.zoo.register import read_run_file
+
+    logs = tmp_path / "logs"
+    common = ["--algo", "hiro", "--env", "PointMaze_UMaze-v3", "-f", str(logs), "--seed", "0", "--num-threads", "1",
+              "--eval-freq", "-1", "--save-freq", "100", "--save-replay-buffer", "--resume", "-params", *TINY]
+    runs = logs / "hiro"
+    train.main([*common, "-n", "150"])  # nothing saved yet: the run starts
+    assert "starting the run" in capsys.readouterr().err
+    train.main([*common, "-n", "250"])  # the same command with a larger total: 100 steps more, from step 150
+    assert "continuing" in capsys.readouterr().err
+    first, second = runs / "PointMaze_UMaze-v3_1", runs / "PointMaze_UMaze-v3_2"
+    assert read_run_file(second / "PointMaze_UMaze-v3" / "args.yml")["trained_agent"] == str(first / "PointMaze_UMaze-v3.zip")
+    assert HIRO.load(second / "PointMaze_UMaze-v3.zip").num_timesteps == 250
+    train.main([*common, "-n", "250"])  # complete: no new run folder
+    assert "complete, nothing to train" in capsys.readouterr().err
+    assert sorted(p.name for p in runs.iterdir()) == ["PointMaze_UMaze-v3_1", "PointMaze_UMaze-v3_2"]
+    # the second run killed before its end: its checkpoint of step 200 lost its buffers to the final save,
+    # so it continues from the first run's final agent of step 150, the latest one with its buffers
+    (second / "PointMaze_UMaze-v3.zip").unlink()
+    train.main([*common, "-n", "250"])
+    third = runs / "PointMaze_UMaze-v3_3"
+    assert read_run_file(third / "PointMaze_UMaze-v3" / "args.yml")["trained_agent"] == str(first / "PointMaze_UMaze-v3.zip")
+    assert HIRO.load(third / "PointMaze_UMaze-v3.zip").num_timesteps == 250
+    # another seed's run is another run
+    shutil.rmtree(third)
+    train.main([*[arg if arg != "0" else "1" for arg in common], "-n", "100"])
+    assert "starting the run" in capsys.readouterr().err
+    assert read_run_file(third / "PointMaze_UMaze-v3" / "args.yml")["seed"] == 1
+
+
+def test_resume_refuses_a_command_that_cannot_find_or_continue_its_run(tmp_path):
+    import pytest
+
+    common = ["--algo", "hiro", "--env", "PointMaze_UMaze-v3", "-f", str(tmp_path / "logs"), "--resume"]
+    with pytest.raises(SystemExit, match=r"give both \(got --seed -1, -n 100\)"):
+        train.main([*common, "-n", "100", "--save-replay-buffer"])
+    with pytest.raises(SystemExit, match=r"give both \(got --seed 0, -n -1\)"):
+        train.main([*common, "--seed", "0", "--save-replay-buffer"])
+    with pytest.raises(SystemExit, match=r"add --save-replay-buffer"):
+        train.main([*common, "--seed", "0", "-n", "100"])
+    with pytest.raises(SystemExit, match=r"drop -i a.zip"):
+        train.main([*common, "--seed", "0", "-n", "100", "--save-replay-buffer", "-i", "a.zip"])
+    assert not (tmp_path / "logs").exists()

@@ -164,6 +164,36 @@ def final_runs(folder: str | os.PathLike, algo: str, env_id: str) -> list[Path]:
     return [run for run in runs if run.resolve() not in continued]
 
 
+def resume_point(folder: str | os.PathLike, algo: str, env_id: str, seed: int) -> Optional[tuple[Path, int]]:
+    """Where ``sb3-hrl2e train --resume`` continues a run of ``algo`` on ``env_id`` with ``--seed
+    seed`` under ``folder``: the agent ``.zip`` of the latest step, and that step, among the
+    checkpoints and final models (not ``best_model.zip``) of that seed's run folders whose
+    ``replay_buffer.npz`` holds that agent's buffers. An agent without its buffers (an older
+    checkpoint, since each checkpoint overwrites the file; a run without ``--save-replay-buffer``)
+    is never chosen: continued on empty buffers, it would be another experiment. None: no such agent.
+    """
+    from sb3_hrl2e.common.io import REPLAY_BUFFER_FILE
+    from sb3_hrl2e.common.resume import check_buffers_match
+    from sb3_hrl2e.common.safe_load import saved_step
+
+    found = []
+    for run in Path(folder, algo).glob(f"{glob.escape(env_folder_name(env_id))}_*"):
+        if not (run / REPLAY_BUFFER_FILE).is_file() or seed_of(run) != seed:
+            continue
+        for agent in run.glob("*.zip"):
+            if agent.name == "best_model.zip":
+                continue
+            try:
+                check_buffers_match(agent)
+                found.append((saved_step(agent), agent))
+            except ValueError:  # another step's buffers, or not a readable agent (a save cut off)
+                continue
+    if not found:
+        return None
+    step, agent = max(found)
+    return agent, step
+
+
 class SuccessCurve(NamedTuple):
     """One run's success rate at each of its evaluations: ``steps`` (E,) on the x-axis asked for,
     ``rates`` (E,); ``run`` is its (last) run folder, ``seed`` its ``--seed`` (None: no ``args.yml``)."""

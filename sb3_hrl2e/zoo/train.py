@@ -27,7 +27,11 @@ overrides, --tensorboard-log, --save-freq, -optimize, ...). What this launcher a
   was killed with its buffers (the zoo alone saves them only at the end); each checkpoint overwrites
   that file, so -i refuses an older checkpoint whose buffers are gone, naming the one that matches;
 - -i <zip> continues the agent's step count (the zoo restarts it at 0, which would replay the
-  random warm-up): -n is the number of steps added.
+  random warm-up): -n is the number of steps added;
+- --resume makes the same command continue a run wherever it stopped: -n is then the run's total
+  step count, and the run of --seed under -f continues from its latest agent whose replay buffers
+  were saved with it (run with --save-replay-buffer), or starts when there is none; a run that has
+  reached -n trains nothing more.
 """
 
 from __future__ import annotations
@@ -64,6 +68,66 @@ def _pre_parser() -> argparse.ArgumentParser:
     parser.add_argument("--eval-env-kwargs", nargs="+", default=[])
     parser.add_argument("-i", "--trained-agent", default="")
     return parser
+
+
+def _without(argv: Sequence[str], flags: Sequence[str]) -> list[str]:
+    """``argv`` without the options ``flags`` and their values (``-n 10`` or ``-n=10``)."""
+    out, skip = [], False
+    for arg in argv:
+        if skip:
+            skip = False
+        elif arg in flags:
+            skip = True
+        elif not any(arg.startswith(flag + "=") for flag in flags):
+            out.append(arg)
+    return out
+
+
+def resumed_argv(argv: Sequence[str]) -> Optional[list[str]]:
+    """``argv`` (with ``--resume``) as the arguments that continue its run: ``-i`` the latest agent
+    saved with its buffers (:func:`sb3_hrl2e.zoo.runs.resume_point`) and ``-n`` the steps left to
+    the total ``-n``; ``argv`` without ``--resume`` when the run has not started; None when it has
+    reached ``-n`` (a line on stderr says which it is).
+
+    :raises ValueError: ``--resume`` without ``-n`` or ``--seed`` (a run is found by its seed and
+        continued to its total), without ``--save-replay-buffer`` (each call would start the run
+        again), or with ``-i``
+    """
+    import envs
+    from sb3_hrl2e.zoo.runs import resume_point
+
+    parser = argparse.ArgumentParser(add_help=False)
+    parser.add_argument("--resume", action="store_true")
+    parser.add_argument("--algo", default="hrl2e")
+    parser.add_argument("--env", default=DEFAULT_ENV)
+    parser.add_argument("-f", "--log-folder", default="logs")
+    parser.add_argument("--seed", type=int, default=-1)
+    parser.add_argument("-n", "--n-timesteps", type=int, default=-1)
+    parser.add_argument("-i", "--trained-agent", default="")
+    known, _ = parser.parse_known_args(list(argv))
+    if known.n_timesteps <= 0 or known.seed < 0:
+        raise ValueError("--resume continues the run of --seed under -f to a total of -n steps: give both "
+                         f"(got --seed {known.seed}, -n {known.n_timesteps}), e.g. --seed 0 -n 450000 --resume")
+    if "--save-replay-buffer" not in argv:
+        raise ValueError("--resume continues from agents saved with their replay buffers: add --save-replay-buffer "
+                         "(and --save-freq N for checkpoints during the run), or each call starts the run again")
+    if known.trained_agent:
+        raise ValueError(f"--resume finds the agent to continue itself: drop -i {known.trained_agent}, or drop --resume "
+                         "to continue that agent for -n more steps")
+    rest = [arg for arg in argv if arg != "--resume"]
+    point = resume_point(known.log_folder, known.algo, envs.resolve_env_id(known.env), known.seed)
+    where = f"{known.algo} on {known.env}, seed {known.seed}, under {known.log_folder}"
+    if point is None:
+        print(f"--resume: no agent of {where} saved with its replay buffers: starting the run", file=sys.stderr)
+        return rest
+    agent, step = point
+    if step >= known.n_timesteps:
+        print(f"--resume: {agent} has {step} steps, -n is {known.n_timesteps}: the run is complete, nothing to train",
+              file=sys.stderr)
+        return None
+    print(f"--resume: continuing {agent} (step {step}) for {known.n_timesteps - step} steps to {known.n_timesteps}",
+          file=sys.stderr)
+    return [*_without(rest, ("-n", "--n-timesteps")), "-n", str(known.n_timesteps - step), "-i", str(agent)]
 
 
 def evaluation_argv(env_id: str, protocol: str, eval_env_kwargs: Sequence[str], rest: Sequence[str]) -> list[str]:
@@ -172,6 +236,13 @@ def main(argv: Optional[Sequence[str]] = None, experiment_manager: Optional[Call
     from sb3_hrl2e.common.resume import ContinuingExperimentManager
 
     argv = list(sys.argv[1:] if argv is None else argv)
+    if "--resume" in argv and not ("-h" in argv or "--help" in argv):
+        try:
+            argv = resumed_argv(argv)
+        except ValueError as error:
+            raise SystemExit(f"error: {error}") from None
+        if argv is None:
+            return
     known, _ = _pre_parser().parse_known_args(argv)
     if "-h" in argv or "--help" in argv:
         print(__doc__)
