@@ -96,14 +96,10 @@ def resumed_argv(argv: Sequence[str]) -> Optional[list[str]]:
     import envs
     from sb3_hrl2e.zoo.runs import resume_point
 
-    parser = argparse.ArgumentParser(add_help=False)
-    parser.add_argument("--resume", action="store_true")
-    parser.add_argument("--algo", default="hrl2e")
-    parser.add_argument("--env", default=DEFAULT_ENV)
+    parser = argparse.ArgumentParser(add_help=False, parents=[_pre_parser()])
     parser.add_argument("-f", "--log-folder", default="logs")
     parser.add_argument("--seed", type=int, default=-1)
     parser.add_argument("-n", "--n-timesteps", type=int, default=-1)
-    parser.add_argument("-i", "--trained-agent", default="")
     known, _ = parser.parse_known_args(list(argv))
     if known.n_timesteps <= 0 or known.seed < 0:
         raise ValueError("--resume continues the run of --seed under -f to a total of -n steps: give both "
