@@ -41,10 +41,12 @@ import csv
 from pathlib import Path
 from typing import Optional
 
+import fig3_files
+import fig3_plots
+import fig3_tables
 import numpy as np
 
 import envs
-import fig3_results as fig3
 from sb3_hrl2e.zoo import register
 from sb3_hrl2e.zoo.runs import final_runs, init_seed_of, seed_of
 
@@ -73,7 +75,7 @@ def collect(folder: Path, out: Path) -> list[str]:
         init_seed, seed = init_seed_of(run), seed_of(run)
         if init_seed == seed:
             raise ValueError(f"{run}: init_seed {init_seed} is its seed; a crossing run starts from another seed's networks")
-        names.append(fig3.collect(run, ALGO, out, f"{ALGO}_init{init_seed}_seed{seed}"))
+        names.append(fig3_files.collect(run, ALGO, out, f"{ALGO}_init{init_seed}_seed{seed}"))
     return names
 
 
@@ -83,9 +85,9 @@ def crossing_curves(out: Path) -> dict[tuple[int, int], dict[str, tuple[np.ndarr
     found = {}
     for path in sorted(out.glob(f"{ALGO}_init*_seed*.csv")):
         algo, _, seed = path.name.removesuffix(".csv").rpartition("_seed")
-        match = fig3.CROSSING.fullmatch(algo)
+        match = fig3_files.CROSSING.fullmatch(algo)
         if match is not None and seed.isdigit():  # not <name>_train.csv and the like
-            found[(int(match.group(2)), int(seed))] = fig3.read_curve(path)
+            found[(int(match.group(2)), int(seed))] = fig3_files.read_curve(path)
     return found
 
 
@@ -121,7 +123,7 @@ def reading(fates: dict[tuple[int, int], Optional[str]], own: dict[int, Optional
 def _first(per_protocol: dict, protocol: str, warmup: int) -> tuple[Optional[int], Optional[int], Optional[float]]:
     """(first success, last evaluation, success at :data:`FATE_BY`), steps after the warm-up."""
     steps, rates = per_protocol.get(protocol, (np.zeros(0), np.zeros(0)))
-    first_and_last = fig3.first_success_after(steps, rates, warmup)
+    first_and_last = fig3_tables.first_success_after(steps, rates, warmup)
     if first_and_last is None:
         return None, None, None
     return *first_and_last, dict(zip((steps - warmup).tolist(), rates.tolist())).get(FATE_BY)
@@ -135,10 +137,10 @@ def write_tables(found: dict, own: dict[int, Optional[str]], warmup: int, out: P
         writer.writerow(["init_seed", "seed", "protocol", "last_evaluation", "first_success", "at_280k", "fate",
                          "start_fate", "run_fate"])
         for (i, s), per_protocol in sorted(found.items()):
-            for protocol in fig3.PROTOCOLS:
+            for protocol in fig3_files.PROTOCOLS:
                 first, last, at = _first(per_protocol, protocol, warmup)
                 if last is not None:
-                    writer.writerow([i, s, protocol, last, "" if first is None else first, fig3.csv_cell(at), fates[(i, s)] or "",
+                    writer.writerow([i, s, protocol, last, "" if first is None else first, fig3_files.csv_cell(at), fates[(i, s)] or "",
                                      own.get(i) or "", own.get(s) or ""])
 
     def whose(seed: int) -> str:
@@ -157,7 +159,7 @@ def write_tables(found: dict, own: dict[int, Optional[str]], warmup: int, out: P
         if pair not in found:
             rows.append([name, whose(i), whose(s), "no files yet", "-", "-", "-", "-"])
             continue
-        firsts = [_first(found[pair], protocol, warmup) for protocol in fig3.PROTOCOLS]
+        firsts = [_first(found[pair], protocol, warmup) for protocol in fig3_files.PROTOCOLS]
         last = max((last for _, last, _ in firsts if last is not None), default=None)
         fates_cell = fates[pair] or "open"
         if fates[pair] is not None and None not in (own.get(i), own.get(s)) and own[i] != own[s]:
@@ -166,8 +168,8 @@ def write_tables(found: dict, own: dict[int, Optional[str]], warmup: int, out: P
                      *[steps(first) if first is not None else "none" for first, _, _ in firsts],
                      " / ".join(rate(at) for _, _, at in firsts), fates_cell])
     header = [HEADER.strip("| "), "start: its own run", "run: its own run", "learning steps reached",
-              *[f"first success, `{p}`" for p in fig3.PROTOCOLS], f"at {FATE_BY // 1000}k, `hrl2e` / `authors-replan`", "fate"]
-    (out / "crossing.md").write_text(fig3.markdown_table(header, rows))
+              *[f"first success, `{p}`" for p in fig3_files.PROTOCOLS], f"at {FATE_BY // 1000}k, `hrl2e` / `authors-replan`", "fate"]
+    (out / "crossing.md").write_text(fig3_tables.markdown_table(header, rows))
     verdict = reading(fates, own)
     print(f"wrote {out}/crossing.csv and crossing.md; the grid: {verdict}")
     return verdict
@@ -175,9 +177,9 @@ def write_tables(found: dict, own: dict[int, Optional[str]], warmup: int, out: P
 
 def plot(found: dict, own_curves: dict, warmup: int, out: Path):
     """``crossing.png`` / ``.svg`` (the module's docstring). Returns the figure."""
-    fig, (axes,) = fig3.new_figure(len(fig3.PROTOCOLS))
+    fig, (axes,) = fig3_plots.new_figure(len(fig3_files.PROTOCOLS))
     seeds = sorted({seed for pair in DESIGN for seed in pair})
-    for ax, protocol in zip(axes, fig3.PROTOCOLS):
+    for ax, protocol in zip(axes, fig3_files.PROTOCOLS):
         for seed in seeds:
             if protocol in own_curves.get(seed, {}):
                 steps, rates = own_curves[seed][protocol]
@@ -191,8 +193,8 @@ def plot(found: dict, own_curves: dict, warmup: int, out: Path):
                 ax.plot(steps[keep] - warmup, rates[keep], linestyle=STYLES[s % len(STYLES)], color=COLOURS.get(i, "k"), lw=1.8,
                         label=f"start of seed {i}, run seed {s}")
         ax.axvline(FATE_BY, color="k", lw=0.6, ls=":", label=f"{FATE_BY // 1000}k: the crossing runs' end")
-    fig3.success_axes(fig, axes, envs.resolve_env_id("AntMazeHRL2E"), "HRL2E, the start (init_seed) against the run (seed),")
-    fig3.save_figure(fig, out, "crossing")
+    fig3_plots.success_axes(fig, axes, envs.resolve_env_id("AntMazeHRL2E"), "HRL2E, the start (init_seed) against the run (seed),")
+    fig3_plots.save_figure(fig, out, "crossing")
     return fig
 
 
@@ -206,12 +208,12 @@ def main() -> None:
         collect(folder, args.out)
     env_id = envs.resolve_env_id("AntMazeHRL2E")
     warmup = int(register.entry_for(register.load_config(register.config_path(ALGO)), env_id)["learning_starts"])
-    own_curves = {seed: per_protocol for (algo, seed), per_protocol in fig3.curves(args.out).items() if algo == ALGO}
+    own_curves = {seed: per_protocol for (algo, seed), per_protocol in fig3_files.curves(args.out).items() if algo == ALGO}
     own = {seed: fate(per_protocol, warmup) for seed, per_protocol in own_curves.items()}
     found = crossing_curves(args.out)
     write_tables(found, own, warmup, args.out)
     plot(found, own_curves, warmup, args.out)
-    fig3.refresh_pages(args.out, {"crossing.md": HEADER})
+    fig3_tables.refresh_pages(args.out, {"crossing.md": HEADER})
 
 
 if __name__ == "__main__":

@@ -94,8 +94,8 @@ def write_training_csv(tables: list[dict[str, float]], path: Path) -> None:
 
 def goal_statistics(agent: Path, env_id: str, episodes: int, seed: int) -> dict:
     """Relative goals issued and members chosen by the deterministic policy of ``agent``."""
-    from sb3_hrl2e.zoo.cli import load_model
     from sb3_hrl2e.common.evaluation import make_evaluation_env
+    from sb3_hrl2e.zoo.cli import load_model
     from sb3_hrl2e.zoo.trajectories import play
 
     _, model = load_model(agent, env=env_id)

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 import yaml
 
-from tests.test_fig3_results import _write, _zoo_run
+from tests.test_fig3_results import _write, _zoo_run, fig3_files
 
 SCRIPTS = Path(__file__).resolve().parents[1] / "scripts"
 WARMUP = 100_000
@@ -18,7 +18,7 @@ WARMUP = 100_000
 
 @pytest.fixture
 def crossing(monkeypatch):
-    monkeypatch.syspath_prepend(str(SCRIPTS))  # it imports fig3_results, as when run from scripts/
+    monkeypatch.syspath_prepend(str(SCRIPTS))  # it imports fig3_files and the others, as when run from scripts/
     spec = importlib.util.spec_from_file_location("crossing_results", SCRIPTS / "crossing_results.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
@@ -58,7 +58,6 @@ def test_the_grid_reads_start_run_both_or_not_yet(crossing):
 
 
 def test_the_table_rows_and_the_five_seed_grid_left_alone(crossing, tmp_path):
-    fig3 = crossing.fig3
     for seed, score in {0: 0.0, 1: 0.4, 2: 0.0, 3: 0.0, 4: 0.2}.items():
         _write(tmp_path / f"hrl2e_seed{seed}.csv", [(300_000, 0.0, 0.0, -1.0, 9.0), (380_000, score, 0.0, -1.0, 9.0)])
     # start of seed 1, run seed 0: first scores at 240k under authors-replan, 0.10 / 0.30 at 280k
@@ -66,10 +65,10 @@ def test_the_table_rows_and_the_five_seed_grid_left_alone(crossing, tmp_path):
                                                  (380_000, 0.1, 0.3, -1.0, 9.0)])
     _write(tmp_path / "hrl2e_init0_seed4.csv", [(330_000, 0.0, 0.0, -1.0, 9.0)])  # open at 230k
     _write(tmp_path / "hrl2e_init1_seed0_train.csv", [(1, 2, 3, 4, 5)])  # training statistics: no curve
-    assert set(fig3.curves(tmp_path)) == {("hrl2e", seed) for seed in range(5)}  # the crossing runs are not in the grid
+    assert set(fig3_files.curves(tmp_path)) == {("hrl2e", seed) for seed in range(5)}  # the crossing runs are not in the grid
     found = crossing.crossing_curves(tmp_path)
     assert set(found) == {(1, 0), (0, 4)}
-    own = {seed: crossing.fate(c, WARMUP) for (_, seed), c in fig3.curves(tmp_path).items()}
+    own = {seed: crossing.fate(c, WARMUP) for (_, seed), c in fig3_files.curves(tmp_path).items()}
     assert crossing.write_tables(found, own, WARMUP, tmp_path) == \
         "not known yet (1 of 5 runs decided): the start decides, or both matter"
     lines = (tmp_path / "crossing.md").read_text().splitlines()
@@ -83,7 +82,7 @@ def test_the_table_rows_and_the_five_seed_grid_left_alone(crossing, tmp_path):
     assert [(r["init_seed"], r["seed"], r["protocol"], r["first_success"], r["at_280k"], r["fate"]) for r in rows] == [
         ("0", "4", "hrl2e", "", "", ""), ("0", "4", "authors-replan", "", "", ""),
         ("1", "0", "hrl2e", "280000", "0.1", "learned"), ("1", "0", "authors-replan", "240000", "0.3", "learned")]
-    fig = crossing.plot(found, {s: c for (_, s), c in fig3.curves(tmp_path).items()}, WARMUP, tmp_path)
+    fig = crossing.plot(found, {s: c for (_, s), c in fig3_files.curves(tmp_path).items()}, WARMUP, tmp_path)
     labels = [line.get_label() for line in fig.axes[1].get_lines()]
     assert "start of seed 1, run seed 0" in labels and "own start and run, seed 4" in labels
     assert (tmp_path / "crossing.png").is_file()
