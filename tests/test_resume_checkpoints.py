@@ -91,6 +91,12 @@ def test_resume_starts_a_run_continues_it_from_its_latest_agent_with_buffers_and
     train.main([*[arg if arg != "0" else "1" for arg in common], "-n", "100"])
     assert "starting the run" in capsys.readouterr().err
     assert read_run_file(third / "PointMaze_UMaze-v3" / "args.yml")["seed"] == 1
+    # the same seed with other -params is another experiment: it starts, and says which run it left alone
+    train.main([*common, "tau:0.01", "-n", "100"])  # common ends with -params
+    err = capsys.readouterr().err
+    assert f"{first} has seed 0 but was trained with" in err and "'tau': 0.01" in err and "starting the run" in err
+    fourth = read_run_file(runs / "PointMaze_UMaze-v3_4" / "PointMaze_UMaze-v3" / "args.yml")
+    assert fourth["seed"] == 0 and fourth["hyperparams"]["tau"] == 0.01 and fourth["trained_agent"] == ""
 
 
 def test_resume_refuses_a_command_that_cannot_find_or_continue_its_run(tmp_path):

@@ -27,6 +27,7 @@ import csv
 import glob
 import os
 import re
+import sys
 from pathlib import Path
 from typing import Any, NamedTuple, Optional
 
@@ -37,6 +38,8 @@ from sb3_hrl2e.common.machine import MACHINE_FILE
 #: the x-axis of evaluations, by ``after_warmup``
 X_AXIS = {False: "environment steps", True: "steps after the random warm-up (learning_starts)"}
 #: what :func:`evaluation_history` reads from an evaluations ``.npz`` (each where the file has it)
+#: the zoo options recorded in a run's ``args.yml`` that :func:`resume_point` matches besides the seed
+RUN_OPTIONS = ("hyperparams", "env_kwargs")
 HISTORY_KEYS = ("timesteps", "successes", "results", "closest_distances", "block_distances", "block_moved")
 #: the training env's SB3 ``Monitor`` file in a zoo run folder (one env: our algorithms train on one)
 MONITOR_FILE = "0.monitor.csv"
@@ -164,21 +167,40 @@ def final_runs(folder: str | os.PathLike, algo: str, env_id: str) -> list[Path]:
     return [run for run in runs if run.resolve() not in continued]
 
 
-def resume_point(folder: str | os.PathLike, algo: str, env_id: str, seed: int) -> Optional[tuple[Path, int]]:
+def options_of(run: str | os.PathLike) -> dict[str, dict[str, Any]]:
+    """The options of a zoo run that make it another experiment than a run of the same seed:
+    ``hyperparams`` (``-params``) and ``env_kwargs`` (``--env-kwargs``) as its ``<env name>/args.yml``
+    records them, ``{}`` for one not given (or no ``args.yml``)."""
+    try:
+        recorded = _zoo_yaml(run, "args.yml")
+    except FileNotFoundError:
+        recorded = {}
+    return {name: dict(recorded.get(name) or {}) for name in RUN_OPTIONS}
+
+
+def resume_point(
+    folder: str | os.PathLike, algo: str, env_id: str, seed: int, options: Optional[dict[str, dict[str, Any]]] = None
+) -> Optional[tuple[Path, int]]:
     """Where ``sb3-hrl2e train --resume`` continues a run of ``algo`` on ``env_id`` with ``--seed
     seed`` under ``folder``: the agent ``.zip`` of the latest step, and that step, among the
     checkpoints and final models (not ``best_model.zip``) of that seed's run folders whose
     ``replay_buffer.npz`` holds that agent's buffers. An agent without its buffers (an older
     checkpoint, since each checkpoint overwrites the file; a run without ``--save-replay-buffer``)
-    is never chosen: continued on empty buffers, it would be another experiment. None: no such agent.
+    is never chosen: continued on empty buffers, it would be another experiment. Given ``options``
+    (:func:`options_of`'s form), a run folder trained with other ones is not that run either, and a
+    line on stderr names it. None: no such agent.
     """
     from sb3_hrl2e.common.io import REPLAY_BUFFER_FILE
     from sb3_hrl2e.common.resume import check_buffers_match
     from sb3_hrl2e.common.safe_load import saved_step
 
     found = []
-    for run in Path(folder, algo).glob(f"{glob.escape(env_folder_name(env_id))}_*"):
+    for run in sorted(Path(folder, algo).glob(f"{glob.escape(env_folder_name(env_id))}_*")):
         if not (run / REPLAY_BUFFER_FILE).is_file() or seed_of(run) != seed:
+            continue
+        if options is not None and (recorded := options_of(run)) != options:
+            print(f"--resume: {run} has seed {seed} but was trained with {recorded}, not {options}: another run, "
+                  "not continued", file=sys.stderr)
             continue
         for agent in run.glob("*.zip"):
             if agent.name == "best_model.zip":

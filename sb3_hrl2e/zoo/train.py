@@ -29,9 +29,9 @@ overrides, --tensorboard-log, --save-freq, -optimize, ...). What this launcher a
 - -i <zip> continues the agent's step count (the zoo restarts it at 0, which would replay the
   random warm-up): -n is the number of steps added;
 - --resume makes the same command continue a run wherever it stopped: -n is then the run's total
-  step count, and the run of --seed under -f continues from its latest agent whose replay buffers
-  were saved with it (run with --save-replay-buffer), or starts when there is none; a run that has
-  reached -n trains nothing more.
+  step count, and the run of --seed (with the same -params and --env-kwargs) under -f continues from
+  its latest agent whose replay buffers were saved with it (run with --save-replay-buffer), or starts
+  when there is none; a run that has reached -n trains nothing more.
 """
 
 from __future__ import annotations
@@ -87,19 +87,23 @@ def resumed_argv(argv: Sequence[str]) -> Optional[list[str]]:
     """``argv`` (with ``--resume``) as the arguments that continue its run: ``-i`` the latest agent
     saved with its buffers (:func:`sb3_hrl2e.zoo.runs.resume_point`) and ``-n`` the steps left to
     the total ``-n``; ``argv`` without ``--resume`` when the run has not started; None when it has
-    reached ``-n`` (a line on stderr says which it is).
+    reached ``-n`` (a line on stderr says which it is). Its run is the one of ``--seed`` under ``-f``
+    trained with the same ``-params`` and ``--env-kwargs``: a run folder of that seed with other ones
+    is another experiment, told on stderr and not continued.
 
     :raises ValueError: ``--resume`` without ``-n`` or ``--seed`` (a run is found by its seed and
         continued to its total), without ``--save-replay-buffer`` (each call would start the run
         again), or with ``-i``
     """
     import envs
+    from sb3_hrl2e.zoo import register
     from sb3_hrl2e.zoo.runs import resume_point
 
     parser = argparse.ArgumentParser(add_help=False, parents=[_pre_parser()])
     parser.add_argument("-f", "--log-folder", default="logs")
     parser.add_argument("--seed", type=int, default=-1)
     parser.add_argument("-n", "--n-timesteps", type=int, default=-1)
+    parser.add_argument("--env-kwargs", nargs="+", default=[])
     known, _ = parser.parse_known_args(list(argv))
     if known.n_timesteps <= 0 or known.seed < 0:
         raise ValueError("--resume continues the run of --seed under -f to a total of -n steps: give both "
@@ -111,7 +115,8 @@ def resumed_argv(argv: Sequence[str]) -> Optional[list[str]]:
         raise ValueError(f"--resume finds the agent to continue itself: drop -i {known.trained_agent}, or drop --resume "
                          "to continue that agent for -n more steps")
     rest = [arg for arg in argv if arg != "--resume"]
-    point = resume_point(known.log_folder, known.algo, envs.resolve_env_id(known.env), known.seed)
+    options = {"hyperparams": register.parse_params(known.hyperparams or []), "env_kwargs": register.parse_params(known.env_kwargs)}
+    point = resume_point(known.log_folder, known.algo, envs.resolve_env_id(known.env), known.seed, options)
     where = f"{known.algo} on {known.env}, seed {known.seed}, under {known.log_folder}"
     if point is None:
         print(f"--resume: no agent of {where} saved with its replay buffers: starting the run", file=sys.stderr)
