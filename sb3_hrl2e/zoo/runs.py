@@ -37,9 +37,9 @@ from sb3_hrl2e.common.machine import MACHINE_FILE
 
 #: the x-axis of evaluations, by ``after_warmup``
 X_AXIS = {False: "environment steps", True: "steps after the random warm-up (learning_starts)"}
-#: what :func:`evaluation_history` reads from an evaluations ``.npz`` (each where the file has it)
 #: the zoo options recorded in a run's ``args.yml`` that :func:`resume_point` matches besides the seed
 RUN_OPTIONS = ("hyperparams", "env_kwargs")
+#: what :func:`evaluation_history` reads from an evaluations ``.npz`` (each where the file has it)
 HISTORY_KEYS = ("timesteps", "successes", "results", "closest_distances", "block_distances", "block_moved")
 #: the training env's SB3 ``Monitor`` file in a zoo run folder (one env: our algorithms train on one)
 MONITOR_FILE = "0.monitor.csv"
