@@ -5,14 +5,15 @@ paper's panel of the task (:data:`PAPERS`) from every run collected so far.
     python scripts/fig3_results.py -f /tmp/fig3-runs --env AntMazeHRL2E --algos hrl2e hiro --out docs/results/fig3
     python scripts/fig3_results.py --out docs/results/fig3        # only redraw, from the files there
     python scripts/fig3_results.py --authors-code 0=/tmp/authors-runs/seed0.csv --out docs/results/fig3
-    python scripts/fig3_results.py -f /tmp/push-runs --env AntPush --algos hrl2e hiro hac --out docs/results/antpush
+    python scripts/fig3_results.py -f /tmp/push/*_seed* --env AntPush --algos hrl2e hiro hac --out docs/results/antpush
 
 The paper's points are those of the task's panel, Fig. 3(a) for AntMazeHRL2E and Fig. 3(b) for
 AntPush (:data:`PAPER_OF_TASK`); ``--paper`` picks another. Below, ``<s>`` is the panel's name in
 file names (``fig3a``, ``fig3b``) and ``<r>`` that of the task's panel of episode returns
 (``fig3c``, ``fig3d``).
 
-Collecting (``-f``): per run ``<algo>_seed<N>.csv`` with ``step,success_hrl2e,success_authors_replan,
+Collecting (``-f``, one zoo log folder or several, each searched for every algorithm of
+``--algos``, which must each have a run in one of them): per run ``<algo>_seed<N>.csv`` with ``step,success_hrl2e,success_authors_replan,
 mean_return,closest_distance`` (step = environment steps since the start, random phase included;
 return and closest distance are the episode means under the ``hrl2e`` protocol; an empty cell where
 a protocol was not evaluated) and, on a task with a movable block (AntPush), ``block_distance,
@@ -85,9 +86,18 @@ from sb3_hrl2e.zoo import register
 from sb3_hrl2e.zoo.runs import final_runs
 
 
+def runs_of(folder: Path, algo: str, env_id: str) -> list[Path]:
+    """:func:`final_runs` of ``algo`` under one zoo log folder, none where it holds no run of it."""
+    try:
+        return final_runs(folder, algo, env_id)
+    except FileNotFoundError:
+        return []
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("-f", "--folder", type=Path, help="a zoo log folder whose runs to collect (default: none, only redraw)")
+    parser.add_argument("-f", "--folder", type=Path, nargs="+", default=[],
+                        help="zoo log folders whose runs to collect, e.g. one per run (default: none, only redraw)")
     parser.add_argument("--authors-code", nargs="+", default=[], metavar="SEED=CSV",
                         help="the authors' loop's CSVs to collect (run_authors.py --out), each with its seed")
     parser.add_argument("--env", default="AntMazeHRL2E")
@@ -102,11 +112,15 @@ def main() -> None:
         paper = paper_for(env_id, args.paper)
     except ValueError as error:
         parser.error(str(error))
+    runs = {algo: [run for folder in args.folder for run in runs_of(folder, algo, env_id)] for algo in args.algos} if args.folder else {}
+    missing = [algo for algo, found in runs.items() if not found]
+    if missing:
+        parser.error(f"no run of {', '.join(missing)} on {env_id} with an evaluations.npz under {', '.join(map(str, args.folder))}: "
+                     "pass the -f of its 'sb3-hrl2e train', or leave it out of --algos")
     args.out.mkdir(parents=True, exist_ok=True)
-    if args.folder:
-        for algo in args.algos:
-            for run in final_runs(args.folder, algo, env_id):
-                collect(run, algo, args.out)
+    for algo, found in runs.items():
+        for run in found:
+            collect(run, algo, args.out)
     for spec in args.authors_code:
         seed, _, path = spec.partition("=")
         if not seed.isdigit() or not path:

@@ -253,6 +253,18 @@ def _main(monkeypatch, *argv):
     fig3_results.main()
 
 
+def test_main_collects_from_several_folders_and_names_an_algorithm_found_in_none(tmp_path, monkeypatch, capsys):
+    first, second, out = tmp_path / "hrl2e_seed1", tmp_path / "hrl2e_seed2", tmp_path / "out"
+    _zoo_run(first, 1, ["-10.0,100,1.0,False"])
+    _zoo_run(second, 2, ["-20.0,100,1.0,False"])
+    _main(monkeypatch, "-f", str(first), str(second), "--algos", "hrl2e", "--out", str(out))
+    assert set(fig3_files.curves(out)) == {("hrl2e", 1), ("hrl2e", 2)}
+    with pytest.raises(SystemExit):
+        _main(monkeypatch, "-f", str(first), str(second), "--algos", "hrl2e", "hiro", "--out", str(tmp_path / "other"))
+    assert f"no run of hiro on hrl2e/AntMazeHRL2E-v0 with an evaluations.npz under {first}, {second}" in capsys.readouterr().err
+    assert not (tmp_path / "other").exists()  # nothing half-collected
+
+
 def test_antpush_draws_into_a_folder_of_its_own_empty_or_partial(tmp_path, monkeypatch, capsys):
     out = tmp_path / "antpush"
     _main(monkeypatch, "--env", "AntPush", "--out", str(out))  # nothing collected yet
