@@ -5,7 +5,7 @@ paper's panel of the task (:data:`PAPERS`) from every run collected so far.
     python scripts/fig3_results.py -f /tmp/fig3-runs --env AntMazeHRL2E --algos hrl2e hiro --out docs/results/fig3
     python scripts/fig3_results.py --out docs/results/fig3        # only redraw, from the files there
     python scripts/fig3_results.py --authors-code 0=/tmp/authors-runs/seed0.csv --out docs/results/fig3
-    python scripts/fig3_results.py -f /tmp/push/*_seed* --env AntPush --algos hrl2e hiro hac --out docs/results/antpush
+    python scripts/fig3_results.py -f /tmp/push/*_seed*/ --env AntPush --algos hrl2e hiro hac --out docs/results/antpush
 
 The paper's points are those of the task's panel, Fig. 3(a) for AntMazeHRL2E and Fig. 3(b) for
 AntPush (:data:`PAPER_OF_TASK`); ``--paper`` picks another. Below, ``<s>`` is the panel's name in

@@ -14,6 +14,7 @@ MAX_LINES = 200
 SECTIONS = {
     "fig3": ["Whose gap is it", "Verdict", "At the paper's points", "First success", "The runs", "Reproduce"],
     "corridor": ["Verdict", "First marks", "The runs", "Reproduce"],
+    "antpush": ["Verdict", "At the paper's points", "First success", "The block", "The runs", "Reproduce"],
 }
 
 
