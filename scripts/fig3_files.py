@@ -14,6 +14,7 @@ from typing import NamedTuple, Optional
 import numpy as np
 import yaml
 
+from envs.layouts import CELL_SIZE
 from sb3_hrl2e.zoo.runs import (
     TrainingEpisodes,
     evaluation_history,
@@ -76,8 +77,9 @@ EPISODE_COLUMNS = ("episode", "end_step", "return", "length", "success")
 #: the columns of a run's ``<algo>_seed<N>.csv``
 CSV_COLUMNS = ("step", "success_hrl2e", "success_authors_replan", "mean_return", "closest_distance")
 #: its further columns on a task with a movable block (AntPush): the mean over the episodes of the
-#: block's distance from its start at the episode's end, and the share of episodes it left its cell in
-BLOCK_COLUMNS = ("block_distance", "block_moved_share")
+#: block's distance from its start at the episode's end, the share of episodes it left its cell in,
+#: and the share it went aside in (:func:`aside_share`; empty for evaluations that did not record it)
+BLOCK_COLUMNS = ("block_distance", "block_moved_share", "block_aside_share")
 
 def collect(run: Path, algo: str, out: Path, name: Optional[str] = None) -> str:
     """Write the CSVs and the evaluations of one run under ``out`` as ``name`` (default
@@ -141,7 +143,10 @@ def write_csv(path: Path, histories: dict[str, dict[str, np.ndarray]]) -> None:
     block, replan_block = "block_distances" in main, "block_distances" in replan
 
     def where_the_block_ended(history: dict, i: Optional[int]) -> list:
-        return ["", ""] if i is None else [csv_cell(history["block_distances"][i].mean(), 2), float(history["block_moved"][i].mean())]
+        if i is None:
+            return ["", "", ""]
+        aside = aside_share(history["block_displacements"][i]) if "block_displacements" in history else None
+        return [csv_cell(history["block_distances"][i].mean(), 2), float(history["block_moved"][i].mean()), csv_cell(aside)]
 
     with open(path, "w", newline="") as f:
         writer = csv.writer(f)
@@ -157,6 +162,17 @@ def write_csv(path: Path, histories: dict[str, dict[str, np.ndarray]]) -> None:
             if replan_block:
                 row += where_the_block_ended(replan, j)
             writer.writerow(row)
+
+
+def aside_share(displacements: np.ndarray) -> Optional[float]:
+    """The share of an evaluation's episodes whose block ended aside: its centre more than half a
+    cell from its start along x, across the line on which the start, the block and the target of
+    AntPush (and AntFall) lie, so into a side room (AntPush's solution) rather than ahead.
+    ``displacements`` (episodes, 2): the block's (x, y) from its start; None when they are NaN (an
+    evaluation made before they were recorded)."""
+    if np.isnan(displacements).any():
+        return None
+    return float(np.mean(np.abs(displacements[:, 0]) > CELL_SIZE / 2))
 
 
 def write_episodes(path: Path, episodes: TrainingEpisodes) -> None:

@@ -183,32 +183,44 @@ def first_success_table(found: dict, warmup: int, out: Path) -> None:
 
 def block_table(out: Path, warmup: int, paper: Paper) -> bool:
     """On a task with a movable block: ``block.csv`` (``algo,seed,protocol,steps_after_warmup,
-    block_moved_share,block_distance`` at every evaluation after the warm-up) and ``block.md``: per
-    run and protocol its first push (the first evaluation after the warm-up in which the block left
-    its cell in an episode), and at each of the ``paper``'s points and at its last evaluation the
-    share of episodes whose block left its cell, with the block's mean distance from its start in
-    brackets ("not reached" past its last evaluation, "-" where the protocol was not evaluated). Returns whether any run had a block (no
-    files are written otherwise)."""
+    block_moved_share,block_distance,block_aside_share`` at every evaluation after the warm-up;
+    the last empty where the evaluation did not record which way the block went) and ``block.md``:
+    per run and protocol its first push (the first evaluation after the warm-up in which the block
+    left its cell in an episode), and at each of the ``paper``'s points and at its last evaluation
+    the share of episodes whose block left its cell, with the block's mean distance from its start
+    in brackets and, where recorded, the share it went aside in (``, aside 0.10``; "not reached"
+    past its last evaluation, "-" where the protocol was not evaluated). Returns whether any run had
+    a block (no files are written otherwise)."""
     moved, distance = curves(out, "block_moved_share"), curves(out, "block_distance")
+    aside = curves(out, "block_aside_share")
     if not moved:
         return False
+
+    def cell(share: float, d: float, went_aside: Optional[float]) -> str:
+        return f"{share:.2f} ({d:.1f})" + ("" if went_aside is None else f", aside {went_aside:.2f}")
+
     points = sorted({x for curve in paper.points.values() for x in curve})
     rows, lines = [], []
     for (algo, seed), per_protocol in sorted(moved.items(), key=lambda item: (list(ROWS).index(item[0][0]), item[0][1])):
         for protocol, (steps, shares) in sorted(per_protocol.items(), key=lambda item: PROTOCOLS.index(item[0])):
             keep = steps >= warmup
             x, shares, far = steps[keep] - warmup, shares[keep], distance[(algo, seed)][protocol][1][keep]
-            rows += [[algo, seed, protocol, int(step), share, d] for step, share, d in zip(x, shares, far)]
+            aside_steps, aside_shares = aside.get((algo, seed), {}).get(protocol, (np.zeros(0), np.zeros(0)))
+            aside_at = dict(zip(aside_steps.tolist(), aside_shares.tolist()))
+            went = [aside_at.get(int(step) + warmup) for step in x]
+            rows += [[algo, seed, protocol, int(step), share, d, "" if a is None else a]
+                     for step, share, d, a in zip(x, shares, far, went)]
             if not x.size:
                 continue
-            at = {int(step): f"{share:.2f} ({d:.1f})" for step, share, d in zip(x, shares, far)}
+            at = {int(step): cell(share, d, a) for step, share, d, a in zip(x, shares, far, went)}
             pushed = first_success(x, shares)
             lines.append([ROWS[algo][0], str(seed), f"`{protocol}`", "never" if pushed is None else f"{pushed // 1000}k",
                           *[at.get(point, "not reached" if point > x[-1] else "-") for point in points],
                           f"{at[int(x[-1])]} at {x[-1] // 1000}k"])
     with open(out / "block.csv", "w", newline="") as f:
         writer = csv.writer(f)
-        writer.writerow(["algo", "seed", "protocol", "steps_after_warmup", "block_moved_share", "block_distance"])
+        writer.writerow(["algo", "seed", "protocol", "steps_after_warmup", "block_moved_share", "block_distance",
+                         "block_aside_share"])
         writer.writerows(rows)
     header = [*BLOCK_TABLE_HEADER, *[f"{point // 1000}k" for point in points], "last evaluation"]
     (out / "block.md").write_text(markdown_table(header, lines))

@@ -101,6 +101,7 @@ def test_evaluate_on_antpush_reports_where_the_block_ended(saved_model, tmp_path
     report = json.loads((tmp_path / "p.json").read_text())
     assert report["block_moved"] == [False, False] and report["block_moved_share"] == 0.0
     assert len(report["block_distances"]) == 2 and report["mean_block_distance"] < 0.05  # 3 steps: the ant is 4 away
+    assert np.abs(report["block_displacements"]).max() < 0.05 and np.shape(report["block_displacements"]) == (2, 2)
     cli_main(["evaluate", str(saved_model), "--env", "AntMaze", "-n", "1", "--max-episode-steps", "2", "--json", str(tmp_path / "m.json")])
     assert "block_distances" not in json.loads((tmp_path / "m.json").read_text())  # no block in the maze
 

@@ -166,7 +166,16 @@ def test_the_block_is_recorded_where_it_ends_and_whether_it_left_its_cell():
     assert batched.block_moved == [False, True]
 
 
+def test_the_block_displacements_say_which_way_it_went():
+    aside = evaluate_success(Still(), _antpush((8.0, 0.0)), n_episodes=2)  # into the side cell (2, 3)
+    np.testing.assert_allclose(aside.block_displacements, [(8.0, 0.0), (8.0, 0.0)], atol=0.05)
+    ahead = evaluate_success_batched(Still(), [_antpush((0.0, 8.0)), _antpush((-5.0, 0.0))])  # into the target's corridor
+    np.testing.assert_allclose(ahead.block_displacements, [(0.0, 8.0), (-5.0, 0.0)], atol=0.05)
+    assert ahead.block_moved == [True, True]
+    np.testing.assert_allclose(ahead.block_distances, np.linalg.norm(ahead.block_displacements, axis=1), atol=0.01)
+
+
 def test_a_task_without_a_block_records_none():
     result = evaluate_success(Still(), make_evaluation_env("AntMaze", "hrl2e", max_episode_steps=3), n_episodes=1)
-    assert result.block_distances == [] and result.block_moved == []
+    assert result.block_distances == [] and result.block_moved == [] and result.block_displacements == []
     assert np.isnan(result.mean_block_distance) and np.isnan(result.block_moved_share)

@@ -186,6 +186,10 @@ def test_collect_writes_the_training_episodes_and_fig3c_draws_their_mean(tmp_pat
     with pytest.raises(ValueError, match="--smooth must be a number of episodes >= 1"):
         fig3_plots.plot_returns(returns, "hrl2e/AntMazeHRL2E-v0", out, fig3_files.PAPERS["fig3a"], smooth=0)
 
+def test_the_aside_share_counts_blocks_out_along_x_and_none_for_unrecorded_evaluations():
+    assert fig3_files.aside_share(np.array([[4.5, 0.0], [-8.0, 0.1], [3.9, 0.0], [0.0, 8.0]])) == 0.5
+    assert fig3_files.aside_share(np.full((2, 2), np.nan)) is None
+
 
 def test_collect_adds_the_blocks_columns_only_for_a_task_with_a_block(tmp_path):
     out = tmp_path / "out"
@@ -201,18 +205,21 @@ def test_collect_adds_the_blocks_columns_only_for_a_task_with_a_block(tmp_path):
     fig3_files.collect(push, "hrl2e", out)
     with open(out / "hrl2e_seed2.csv") as f:
         rows = list(csv.reader(f))
-    assert rows[0] == [*fig3_files.CSV_COLUMNS, "block_distance", "block_moved_share"]
-    assert rows[1:] == [["100000", "0.0", "", "-1.0", "3.0", "0.03", "0.0"], ["110000", "0.5", "", "-1.0", "3.0", "4.0", "0.5"]]
+    assert rows[0] == [*fig3_files.CSV_COLUMNS, "block_distance", "block_moved_share", "block_aside_share"]
+    # written before the evaluations recorded which way the block went: no aside share
+    assert rows[1:] == [["100000", "0.0", "", "-1.0", "3.0", "0.03", "0.0", ""], ["110000", "0.5", "", "-1.0", "3.0", "4.0", "0.5", ""]]
     assert np.load(out / "hrl2e_seed2_evaluations.npz")["block_moved"].tolist() == [[False, False], [True, False]]
     np.savez(push / "evaluations_authors-replan.npz", timesteps=np.array([110_000]), results=-np.ones((1, 2)),
-             successes=np.array([[True, True]]), block_distances=np.array([[6.0, 1.0]]), block_moved=np.array([[True, True]]))
+             successes=np.array([[True, True]]), block_distances=np.array([[6.0, 5.0]]), block_moved=np.array([[True, True]]),
+             block_displacements=np.array([[[-6.0, 0.0], [0.0, 5.0]]]))  # one aside, one ahead
     fig3_files.collect(push, "hrl2e", out)  # authors-replan evaluated only the second step
     with open(out / "hrl2e_seed2.csv") as f:
         rows = list(csv.reader(f))
-    assert rows[0] == [*fig3_files.CSV_COLUMNS, "block_distance", "block_moved_share", "block_distance_authors_replan",
-                       "block_moved_share_authors_replan"]
-    assert rows[1:] == [["100000", "0.0", "", "-1.0", "3.0", "0.03", "0.0", "", ""],
-                        ["110000", "0.5", "1.0", "-1.0", "3.0", "4.0", "0.5", "3.5", "1.0"]]
+    assert rows[0] == [*fig3_files.CSV_COLUMNS, "block_distance", "block_moved_share", "block_aside_share",
+                       "block_distance_authors_replan", "block_moved_share_authors_replan", "block_aside_share_authors_replan"]
+    assert rows[1:] == [["100000", "0.0", "", "-1.0", "3.0", "0.03", "0.0", "", "", "", ""],
+                        ["110000", "0.5", "1.0", "-1.0", "3.0", "4.0", "0.5", "", "5.5", "1.0", "0.5"]]
+
     assert set(fig3_files.curves(out)) == {("hrl2e", 1), ("hrl2e", 2)}
 
 
@@ -336,23 +343,27 @@ def test_round_ds_run_of_the_authors_loop_is_kept_apart_as_an_earlier_run(tmp_pa
 def test_the_block_table_gives_each_runs_first_push_and_the_block_at_the_papers_points(tmp_path):
     header = "step,success_hrl2e,success_authors_replan,mean_return,closest_distance,block_distance,block_moved_share"
     # HRL2E seed 0: the block leaves its cell in 1 of 20 episodes at 280k (under `hrl2e`), in 1 of 2 at 210k under authors-replan
+    # from 310k on its evaluations also record which way the block went (aside at 380k under `hrl2e`)
     (tmp_path / "hrl2e_seed0.csv").write_text("\n".join([
-        header + ",block_distance_authors_replan,block_moved_share_authors_replan",
-        "300000,0.0,0.0,-1.0,9.0,0.04,0.0,2.5,0.5", "310000,0.0,,-1.0,9.0,0.1,0.0,,",
-        "380000,0.05,0.0,-1.0,8.0,1.23,0.05,0.5,0.0"]) + "\n")
+        header + ",block_aside_share,block_distance_authors_replan,block_moved_share_authors_replan,block_aside_share_authors_replan",
+        "300000,0.0,0.0,-1.0,9.0,0.04,0.0,,2.5,0.5,", "310000,0.0,,-1.0,9.0,0.1,0.0,0.0,,,",
+        "380000,0.05,0.0,-1.0,8.0,1.23,0.05,0.05,0.5,0.0,0.0"]) + "\n")
     (tmp_path / "hiro_seed1.csv").write_text(header + "\n90000,0.0,0.0,-1.0,9.0,0.0,0.0\n310000,0.0,0.0,-1.0,9.0,0.02,0.0\n")
     _write(tmp_path / "hac_seed0.csv", [(310_000, 0.0, None, -1.0, 9.0)])  # collected before the block was recorded
     assert fig3_tables.block_table(tmp_path, WARMUP, fig3_files.PAPERS["fig3b"])
     lines = (tmp_path / "block.md").read_text().splitlines()
     assert lines[0] == "| algo | seed | protocol | first push | 210k | 280k | 350k | 420k | 560k | last evaluation |"
     assert lines[2:] == [
-        "| HRL2E | 0 | `hrl2e` | 280k | 0.00 (0.1) | 0.05 (1.2) | not reached | not reached | not reached | 0.05 (1.2) at 280k |",
-        "| HRL2E | 0 | `authors-replan` | 200k | - | 0.00 (0.5) | not reached | not reached | not reached | 0.00 (0.5) at 280k |",
+        "| HRL2E | 0 | `hrl2e` | 280k | 0.00 (0.1), aside 0.00 | 0.05 (1.2), aside 0.05 | not reached | not reached | not reached "
+        "| 0.05 (1.2), aside 0.05 at 280k |",
+        "| HRL2E | 0 | `authors-replan` | 200k | - | 0.00 (0.5), aside 0.00 | not reached | not reached | not reached "
+        "| 0.00 (0.5), aside 0.00 at 280k |",
         "| HIRO | 1 | `hrl2e` | never | 0.00 (0.0) | not reached | not reached | not reached | not reached | 0.00 (0.0) at 210k |"]
     with open(tmp_path / "block.csv") as f:
         rows = list(csv.reader(f))
-    assert rows[0] == ["algo", "seed", "protocol", "steps_after_warmup", "block_moved_share", "block_distance"]
-    assert rows[1] == ["hrl2e", "0", "hrl2e", "200000", "0.0", "0.04"] and len(rows) == 1 + 3 + 2 + 1  # HIRO's warm-up row left out
+    assert rows[0] == ["algo", "seed", "protocol", "steps_after_warmup", "block_moved_share", "block_distance", "block_aside_share"]
+    assert rows[1] == ["hrl2e", "0", "hrl2e", "200000", "0.0", "0.04", ""] and len(rows) == 1 + 3 + 2 + 1  # HIRO's warm-up row left out
+    assert rows[3] == ["hrl2e", "0", "hrl2e", "280000", "0.05", "1.23", "0.05"]
     maze = tmp_path / "maze"
     maze.mkdir()
     _write(maze / "hrl2e_seed0.csv", [(310_000, 0.0, 0.0, -1.0, 9.0)])

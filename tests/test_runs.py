@@ -62,3 +62,21 @@ def test_steps_are_described_compactly_when_evenly_spaced():
     assert describe_steps(np.arange(1, 46) * 10_000) == "10000 to 450000 every 10000"
     assert describe_steps(np.array([100, 300, 350])) == "[100, 300, 350]"
     assert describe_steps(np.array([], dtype=int)) == "none"
+
+
+def test_a_continuation_that_records_the_block_displacements_gets_nan_ones_for_the_run_before_it(tmp_path):
+    from sb3_hrl2e.zoo.runs import evaluation_history
+
+    first = _run(tmp_path, 1, [])
+    block = dict(block_distances=np.array([[0.0], [8.0]]), block_moved=np.array([[False], [True]]))
+    np.savez(first / "evaluations.npz", timesteps=np.array([100, 200]), results=-np.ones((2, 1)),
+             successes=np.zeros((2, 1), bool), **block)  # written before the displacements were recorded
+    second = _run(tmp_path, 2, [], str(first / "rl_model_100_steps.zip"))  # continues at 100: its 200 supersedes
+    np.savez(second / "evaluations.npz", timesteps=np.array([200, 300]), results=-np.ones((2, 1)),
+             successes=np.zeros((2, 1), bool), block_distances=np.array([[8.0], [8.0]]),
+             block_moved=np.array([[True], [True]]), block_displacements=np.array([[[0.0, 8.0]], [[8.0, 0.0]]]))
+    history = evaluation_history(second)
+    assert history["timesteps"].tolist() == [100, 200, 300] and history["block_moved"][:, 0].tolist() == [False, True, True]
+    assert history["block_displacements"].shape == (3, 1, 2) and np.isnan(history["block_displacements"][0]).all()
+    np.testing.assert_array_equal(history["block_displacements"][1:, 0], [[0.0, 8.0], [8.0, 0.0]])
+    assert "block_displacements" not in evaluation_history(first)

@@ -117,10 +117,34 @@ def test_evaluations_on_antpush_record_where_the_block_ended(tmp_path):
     assert pushed["block_moved"].tolist() == [[True, True], [True, True]]
     assert still["block_distances"].shape == (2, 2) and still["block_distances"].max() < 0.05  # 3 steps: the ant is 4 away
     assert not still["block_moved"].any()
+    np.testing.assert_allclose(pushed["block_displacements"], np.tile([8.0, 0.0], (2, 2, 1)), atol=0.05)
+    assert still["block_displacements"].shape == (2, 2, 2)
     resumed = callback()  # a run continued from a checkpoint reads them back
     resumed.load_evaluations(str(tmp_path))
     assert [r.block_distances for _, r in resumed.history["hrl2e"]] == [r.block_distances for _, r in first.history["hrl2e"]]
+    assert [r.block_displacements for _, r in resumed.history["hrl2e"]] == [r.block_displacements for _, r in first.history["hrl2e"]]
     assert [r.block_moved for _, r in resumed.history["hiro"]] == [[False, False], [False, False]]
+
+
+def test_evaluations_from_before_the_block_displacements_are_kept_and_get_nan_ones(tmp_path):
+    from sb3_hrl2e.common.callbacks import ProtocolEvalCallback
+    from sb3_hrl2e.common.evaluation import evaluate_success, make_evaluation_env
+    from tests.test_evaluation import BlockPushedAtReset, Still
+
+    older = tmp_path / "older"  # a file an earlier version wrote: the block's distance and cell, not its displacement
+    older.mkdir()
+    np.savez(older / "evaluations.npz", timesteps=np.array([10]), results=np.array([[-3.0, -4.0]]),
+             ep_lengths=np.array([[3, 3]]), successes=np.array([[False, False]]), closest_distances=np.array([[8.0, 8.0]]),
+             protocol=np.array("hrl2e"), block_distances=np.array([[0.01, 8.0]]), block_moved=np.array([[False, True]]))
+    env = make_evaluation_env("AntPush", "hrl2e", max_episode_steps=3)
+    callback = ProtocolEvalCallback({"hrl2e": env}, n_eval_episodes=2, eval_freq=10, log_path=str(tmp_path), verbose=0)
+    callback.load_evaluations(str(older))
+    callback.history["hrl2e"].append((20, evaluate_success(Still(), BlockPushedAtReset(env, (0.0, 8.0)), 2)))
+    callback._write("hrl2e")
+    data = np.load(tmp_path / "evaluations.npz")
+    assert data["timesteps"].tolist() == [10, 20] and data["block_moved"].tolist() == [[False, True], [True, True]]
+    assert np.isnan(data["block_displacements"][0]).all()
+    np.testing.assert_allclose(data["block_displacements"][1], [(0.0, 8.0), (0.0, 8.0)], atol=0.05)
 
 
 def test_paper_task_evaluates_both_protocols_from_learning_starts_with_the_closest_distance(tmp_path):

@@ -72,7 +72,9 @@ class ProtocolEvalCallback(BaseCallback):
     evaluation and episode ``results`` (returns), ``ep_lengths``, ``successes`` and
     ``closest_distances`` (n, n_eval_episodes), and the ``protocol`` name; on a task with a movable
     block also, per evaluation and episode, ``block_distances``, the block centre's distance from its
-    start at the episode's end, and ``block_moved``, whether it had left its cell. The logger gets
+    start at the episode's end, ``block_moved``, whether it had left its cell, and
+    ``block_displacements`` (n, n_eval_episodes, 2), that centre's (x, y) from its start (NaN for
+    evaluations loaded from a file written before this was recorded). The logger gets
     ``eval/<protocol>/success_rate``, ``mean_return`` and ``closest_distance`` (with a block
     ``block_distance`` and ``block_moved_share``); the primary protocol's also as ``eval/mean_reward``
     and ``eval/success_rate`` (SB3's names). ``best_model.zip`` is saved when the primary mean
@@ -195,6 +197,9 @@ class ProtocolEvalCallback(BaseCallback):
         if history and all(r.block_distances for _, r in history):
             block = {"block_distances": np.array([r.block_distances for _, r in history]),
                      "block_moved": np.array([r.block_moved for _, r in history])}
+            if any(r.block_displacements for _, r in history):
+                block["block_displacements"] = np.array(
+                    [r.block_displacements or np.full((len(r.returns), 2), np.nan) for _, r in history], dtype=float)
         np.savez(
             os.path.join(folder, evaluations_file(name, name == self.primary)),
             timesteps=np.array([step for step, _ in history]),
@@ -214,5 +219,7 @@ def _result(data: dict, i: int, protocol: str) -> EvaluationResult:
     closest = [float(d) for d in data["closest_distances"][i]] if "closest_distances" in data else [float("nan")] * len(returns)
     block_distances = [float(d) for d in data["block_distances"][i]] if "block_distances" in data else []
     block_moved = [bool(m) for m in data["block_moved"][i]] if "block_moved" in data else []
+    block_displacements = ([(float(x), float(y)) for x, y in data["block_displacements"][i]]
+                           if "block_displacements" in data else [])
     return EvaluationResult(float(np.mean(successes)), float(np.mean(returns)), successes, returns, lengths, protocol, closest,
-                            block_distances, block_moved)
+                            block_distances, block_moved, block_displacements)

@@ -46,8 +46,10 @@ class EvaluationResult(NamedTuple):
     included (NaN for an env whose info has no ``distance``).
 
     On a task with a movable block (AntPush, AntFall: ``info["block_displacement"]``), per episode
-    where the block is at its end: ``block_distances``, its centre's distance from its start, and
-    ``block_moved``, whether it left its cell (``info["block_left_cell"]``); both empty on other tasks."""
+    where the block is at its end: ``block_distances``, its centre's distance from its start,
+    ``block_moved``, whether it left its cell (``info["block_left_cell"]``), and
+    ``block_displacements``, its centre's (x, y) from its start (which way it went); all three
+    empty on other tasks."""
 
     success_rate: float
     mean_return: float
@@ -58,6 +60,7 @@ class EvaluationResult(NamedTuple):
     closest_distances: list[float]
     block_distances: list[float]
     block_moved: list[bool]
+    block_displacements: list[tuple[float, float]]
 
     @property
     def mean_closest_distance(self) -> float:
@@ -75,14 +78,15 @@ class EvaluationResult(NamedTuple):
         return float(np.mean(self.block_moved)) if self.block_moved else float("nan")
 
 
-def block_at_end(infos: Sequence[dict]) -> tuple[list[float], list[bool]]:
-    """``(block_distances, block_moved)`` of :class:`EvaluationResult` from each episode's last
-    ``info``: the norm of ``info["block_displacement"]`` and ``info["block_left_cell"]``; empty
-    lists when the infos have no block."""
+def block_at_end(infos: Sequence[dict]) -> tuple[list[float], list[bool], list[tuple[float, float]]]:
+    """``(block_distances, block_moved, block_displacements)`` of :class:`EvaluationResult` from
+    each episode's last ``info``: the norm of ``info["block_displacement"]``,
+    ``info["block_left_cell"]`` and the displacement's (x, y); empty lists when the infos have no block."""
     if not all("block_displacement" in info for info in infos):
-        return [], []
+        return [], [], []
     return ([float(np.linalg.norm(info["block_displacement"])) for info in infos],
-            [bool(info["block_left_cell"]) for info in infos])
+            [bool(info["block_left_cell"]) for info in infos],
+            [(float(info["block_displacement"][0]), float(info["block_displacement"][1])) for info in infos])
 
 
 def get_protocol(name: str) -> EvaluationProtocol:
@@ -153,11 +157,11 @@ def evaluate_success(
         results.append(evaluate_success_batched(model, [env], seed + episode, deterministic, protocol))
         if progress is not None:
             progress.update()
-    fields = ("successes", "returns", "lengths", "closest_distances", "block_distances", "block_moved")
-    successes, returns, lengths, closest, block_distances, block_moved = (
+    fields = ("successes", "returns", "lengths", "closest_distances", "block_distances", "block_moved", "block_displacements")
+    successes, returns, lengths, closest, block_distances, block_moved, block_displacements = (
         [value for r in results for value in getattr(r, field)] for field in fields)
     return EvaluationResult(float(np.mean(successes)), float(np.mean(returns)), successes, returns, lengths, protocol, closest,
-                            block_distances, block_moved)
+                            block_distances, block_moved, block_displacements)
 
 
 def evaluate_success_batched(

@@ -121,8 +121,9 @@ def evaluate(path: str | os.PathLike, algo: Optional[str] = None, env: Optional[
     evaluation ``protocol`` (:data:`sb3_hrl2e.common.evaluation.PROTOCOLS`; ``max_episode_steps``
     overrides its horizon); printed, written as JSON (default: ``<model>.evaluation.json``), and
     returned as a dict. On a task with a movable block (AntPush, AntFall) also where the block ended:
-    per episode ``block_distances`` (from its start) and ``block_moved`` (it left its cell), their
-    ``mean_block_distance`` and ``block_moved_share``. The JSON's ``machine`` records the CPU and kernel
+    per episode ``block_distances`` (from its start), ``block_moved`` (it left its cell) and
+    ``block_displacements`` (its (x, y) from its start), their ``mean_block_distance`` and
+    ``block_moved_share``. The JSON's ``machine`` records the CPU and kernel
     settings the episodes were computed with (:func:`sb3_hrl2e.common.machine.machine_info`): the
     same seeds replay the same returns only on the same kernels."""
     from sb3_hrl2e.common.evaluation import evaluate_success, get_protocol, make_evaluation_env
@@ -152,7 +153,8 @@ def evaluate(path: str | os.PathLike, algo: Optional[str] = None, env: Optional[
     block = ""
     if result.block_distances:
         report |= {"mean_block_distance": result.mean_block_distance, "block_moved_share": result.block_moved_share,
-                   "block_distances": result.block_distances, "block_moved": result.block_moved}
+                   "block_distances": result.block_distances, "block_moved": result.block_moved,
+                   "block_displacements": [list(xy) for xy in result.block_displacements]}
         block = (f", the block {result.mean_block_distance:.2f} from its start on average, out of its cell in "
                  f"{sum(result.block_moved)} of {n_episodes}")
     json_path = json_path or str(path.with_suffix(".evaluation.json"))

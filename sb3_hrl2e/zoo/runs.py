@@ -40,7 +40,10 @@ X_AXIS = {False: "environment steps", True: "steps after the random warm-up (lea
 #: the zoo options recorded in a run's ``args.yml`` that :func:`resume_point` matches besides the seed
 RUN_OPTIONS = ("hyperparams", "env_kwargs")
 #: what :func:`evaluation_history` reads from an evaluations ``.npz`` (each where the file has it)
-HISTORY_KEYS = ("timesteps", "successes", "results", "closest_distances", "block_distances", "block_moved")
+HISTORY_KEYS = ("timesteps", "successes", "results", "closest_distances", "block_distances", "block_moved",
+                "block_displacements")
+#: what a continued run may record and the run it continues not (written by a later version): NaN there
+FILLED_KEYS = ("block_displacements",)
 #: the training env's SB3 ``Monitor`` file in a zoo run folder (one env: our algorithms train on one)
 MONITOR_FILE = "0.monitor.csv"
 
@@ -133,7 +136,9 @@ def evaluation_history(run: str | os.PathLike, protocol: Optional[str] = None) -
     ``closest_distances``, ``block_distances`` and ``block_moved`` (E, episodes; the last two on a
     task with a movable block) where every log of it has them, together with the runs it
     continues: the earlier run's evaluations before the first of this one, then this one's (a
-    killed run's evaluations after its checkpoint are superseded).
+    killed run's evaluations after its checkpoint are superseded). ``block_displacements`` (E,
+    episodes, 2) is kept where the last log has it, NaN for the evaluations of an earlier log
+    written before it was recorded (:data:`FILLED_KEYS`).
 
     :raises ValueError: when a log has no ``successes`` (the env reported no ``is_success``)
     :raises FileNotFoundError: when the run has no evaluations under ``protocol``
@@ -150,6 +155,9 @@ def evaluation_history(run: str | os.PathLike, protocol: Optional[str] = None) -
         return history
     earlier = evaluation_history(parent, protocol)
     keep = earlier["timesteps"] < history["timesteps"][0]
+    for key in FILLED_KEYS:
+        if key in history and key not in earlier:
+            earlier[key] = np.full((len(keep), *history[key].shape[1:]), np.nan)
     return {key: np.concatenate([earlier[key][keep], history[key]]) for key in history if key in earlier}
 
 
