@@ -207,7 +207,7 @@ def block_table(out: Path, warmup: int, paper: Paper) -> bool:
             x, shares, far = steps[keep] - warmup, shares[keep], distance[(algo, seed)][protocol][1][keep]
             aside_steps, aside_shares = aside.get((algo, seed), {}).get(protocol, (np.zeros(0), np.zeros(0)))
             aside_at = dict(zip(aside_steps.tolist(), aside_shares.tolist()))
-            went = [aside_at.get(int(step) + warmup) for step in x]
+            went = [aside_at.get(int(step)) for step in steps[keep]]
             rows += [[algo, seed, protocol, int(step), share, d, "" if a is None else a]
                      for step, share, d, a in zip(x, shares, far, went)]
             if not x.size:

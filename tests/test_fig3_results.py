@@ -186,6 +186,7 @@ def test_collect_writes_the_training_episodes_and_fig3c_draws_their_mean(tmp_pat
     with pytest.raises(ValueError, match="--smooth must be a number of episodes >= 1"):
         fig3_plots.plot_returns(returns, "hrl2e/AntMazeHRL2E-v0", out, fig3_files.PAPERS["fig3a"], smooth=0)
 
+
 def test_the_aside_share_counts_blocks_out_along_x_and_none_for_unrecorded_evaluations():
     assert fig3_files.aside_share(np.array([[4.5, 0.0], [-8.0, 0.1], [3.9, 0.0], [0.0, 8.0]])) == 0.5
     assert fig3_files.aside_share(np.full((2, 2), np.nan)) is None
@@ -219,7 +220,6 @@ def test_collect_adds_the_blocks_columns_only_for_a_task_with_a_block(tmp_path):
                        "block_distance_authors_replan", "block_moved_share_authors_replan", "block_aside_share_authors_replan"]
     assert rows[1:] == [["100000", "0.0", "", "-1.0", "3.0", "0.03", "0.0", "", "", "", ""],
                         ["110000", "0.5", "1.0", "-1.0", "3.0", "4.0", "0.5", "", "5.5", "1.0", "0.5"]]
-
     assert set(fig3_files.curves(out)) == {("hrl2e", 1), ("hrl2e", 2)}
 
 

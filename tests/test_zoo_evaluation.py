@@ -140,7 +140,7 @@ def test_evaluations_from_before_the_block_displacements_are_kept_and_get_nan_on
     callback = ProtocolEvalCallback({"hrl2e": env}, n_eval_episodes=2, eval_freq=10, log_path=str(tmp_path), verbose=0)
     callback.load_evaluations(str(older))
     callback.history["hrl2e"].append((20, evaluate_success(Still(), BlockPushedAtReset(env, (0.0, 8.0)), 2)))
-    callback._write("hrl2e")
+    callback.save_evaluations(str(tmp_path))
     data = np.load(tmp_path / "evaluations.npz")
     assert data["timesteps"].tolist() == [10, 20] and data["block_moved"].tolist() == [[False, True], [True, True]]
     assert np.isnan(data["block_displacements"][0]).all()
