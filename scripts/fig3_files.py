@@ -80,6 +80,9 @@ CSV_COLUMNS = ("step", "success_hrl2e", "success_authors_replan", "mean_return",
 #: block's distance from its start at the episode's end, the share of episodes it left its cell in,
 #: and the share it went aside in (:func:`aside_share`; empty for evaluations that did not record it)
 BLOCK_COLUMNS = ("block_distance", "block_moved_share", "block_aside_share")
+#: the least move of the block along x that :func:`aside_share` counts, an eighth of a cell
+ASIDE_PUSH = CELL_SIZE / 8
+
 
 def collect(run: Path, algo: str, out: Path, name: Optional[str] = None) -> str:
     """Write the CSVs and the evaluations of one run under ``out`` as ``name`` (default
@@ -165,14 +168,17 @@ def write_csv(path: Path, histories: dict[str, dict[str, np.ndarray]]) -> None:
 
 
 def aside_share(displacements: np.ndarray) -> Optional[float]:
-    """The share of an evaluation's episodes whose block ended aside: its centre more than half a
-    cell from its start along x, across the line on which the start, the block and the target of
-    AntPush (and AntFall) lie, so into a side room (AntPush's solution) rather than ahead.
-    ``displacements`` (episodes, 2): the block's (x, y) from its start; None when they are NaN (an
-    evaluation made before they were recorded)."""
+    """The share of an evaluation's episodes whose block was pushed aside: its centre moved at least
+    :data:`ASIDE_PUSH` along x, across the line on which the start, the block and the target of
+    AntPush (and AntFall) lie, and further along x than along y (so not mainly ahead). A push that
+    small already counts because on AntPush it opens a gap between the block and the corridor's
+    edge that the ant gets through; it need not reach a side room. ``displacements`` (episodes, 2):
+    the block's (x, y) from its start; None when they are NaN (an evaluation made before they were
+    recorded)."""
     if np.isnan(displacements).any():
         return None
-    return float(np.mean(np.abs(displacements[:, 0]) > CELL_SIZE / 2))
+    across, ahead = np.abs(displacements[:, 0]), np.abs(displacements[:, 1])
+    return float(np.mean((across >= ASIDE_PUSH) & (across > ahead)))
 
 
 def write_episodes(path: Path, episodes: TrainingEpisodes) -> None:

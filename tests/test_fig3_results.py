@@ -187,8 +187,12 @@ def test_collect_writes_the_training_episodes_and_fig3c_draws_their_mean(tmp_pat
         fig3_plots.plot_returns(returns, "hrl2e/AntMazeHRL2E-v0", out, fig3_files.PAPERS["fig3a"], smooth=0)
 
 
-def test_the_aside_share_counts_blocks_out_along_x_and_none_for_unrecorded_evaluations():
-    assert fig3_files.aside_share(np.array([[4.5, 0.0], [-8.0, 0.1], [3.9, 0.0], [0.0, 8.0]])) == 0.5
+def test_the_aside_share_counts_blocks_pushed_mainly_along_x_and_none_for_unrecorded_evaluations():
+    assert fig3_files.ASIDE_PUSH == 1.0  # an eighth of AntPush's cell
+    # aside: 1.5 and -8 along x (either way); not: 0.9 (too small), (1.5, 2.0) (mainly ahead), (0, 8) (ahead)
+    displacements = np.array([[1.5, 0.0], [-8.0, 0.1], [0.9, 0.0], [1.5, 2.0], [0.0, 8.0]])
+    assert fig3_files.aside_share(displacements) == pytest.approx(2 / 5)
+    assert fig3_files.aside_share(np.array([[1.0, 0.0]])) == 1.0  # the least push counted
     assert fig3_files.aside_share(np.full((2, 2), np.nan)) is None
 
 
