@@ -18,6 +18,10 @@ from fig3_files import (
 )
 
 COLOURS = {"hrl2e": "tab:red", "hiro": "tab:blue", "hac": "tab:purple", AUTHORS_CODE: "tab:green"}
+# One dash pattern per seed of an algorithm (seeds 0-4: solid, dashed, dash-dot, dash-dot-dot, long
+# dash; then again), so that five seeds in one colour stay apart; dotted is the earlier runs'.
+SEED_STYLES = ("-", "--", "-.", (0, (3, 1, 1, 1, 1, 1)), (0, (8, 2)))
+EARLIER_STYLE = ":"
 
 
 def label(algo: str, seed: int) -> str:
@@ -28,6 +32,11 @@ def label(algo: str, seed: int) -> str:
 
 def colour(algo: str) -> str:
     return COLOURS.get(AUTHORS_CODE if algo.removesuffix(EARLIER) == AUTHORS_CODE else ROWS.get(algo, ("", algo))[1], "k")
+
+
+def line_style(algo: str, seed: int):
+    """The per-seed figure's line of ``seed`` of ``algo``: :data:`SEED_STYLES`, or dotted for an earlier run."""
+    return EARLIER_STYLE if is_earlier(algo) else SEED_STYLES[seed % len(SEED_STYLES)]
 
 
 def _seeds(seeds: list[int]) -> str:
@@ -82,9 +91,8 @@ def plot_seeds(found: dict, warmup: int, env_id: str, out: Path, paper: Paper):
             if protocol in per_protocol:
                 steps, rates = per_protocol[protocol]
                 keep = steps >= warmup
-                style = ":" if is_earlier(algo) else ("-", "-.")[seed % 2 == 0]
-                ax.plot(steps[keep] - warmup, rates[keep], style, color=colour(algo), alpha=0.4 + 0.2 * (seed % 3),
-                        label=label(algo, seed))
+                ax.plot(steps[keep] - warmup, rates[keep], linestyle=line_style(algo, seed), color=colour(algo),
+                        alpha=0.8, label=label(algo, seed))
         _papers_points(ax, {ROWS[a][1] for a, _ in found if a in ROWS}, paper)
     success_axes(fig, axes, env_id, f"{paper.figure}, every seed,")
     save_figure(fig, out, f"{paper.key}_seeds")

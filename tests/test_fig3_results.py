@@ -147,7 +147,10 @@ def test_fig3a_draws_the_mean_and_band_over_the_evaluations_every_seed_reached(t
     np.testing.assert_allclose(mean.get_ydata(), [0.0, 1.75 / 3])
     assert (tmp_path / "fig3a_success.png").is_file() and (tmp_path / "fig3a_success.svg").is_file()
     seeds = fig3_plots.plot_seeds(fig3_files.curves(tmp_path), WARMUP, "hrl2e/AntMazeHRL2E-v0", tmp_path, fig3_files.PAPERS["fig3a"])
-    assert "HRL2E seed 0 (earlier preset)" in [line.get_label() for line in seeds.axes[0].get_lines()]
+    lines = {line.get_label(): line for line in seeds.axes[0].get_lines()}
+    assert lines["HRL2E seed 0 (earlier preset)"].get_linestyle() == ":"
+    assert [lines[f"HRL2E seed {seed}"].get_linestyle() for seed in (1, 2)] == ["--", "-."]
+    assert len({str(fig3_plots.line_style("hrl2e", seed)) for seed in range(5)}) == 5  # five seeds, five lines
 
 
 def _zoo_run(folder: Path, seed: int, monitor_rows: list[str]) -> Path:
