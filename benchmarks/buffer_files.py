@@ -42,7 +42,7 @@ def best_time(action, repeats: int) -> float:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--algo", default="hrl2e", choices=["hrl2e", "hiro", "hac"])
     parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args()

@@ -239,7 +239,7 @@ def median_times(fns: dict[str, Callable[[], object]], iters: int, repeats: int)
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--iters", type=int, default=100, help="calls per timing (correction: a tenth of it)")
     parser.add_argument("--repeats", type=int, default=5, help="alternating timings per function")
     parser.add_argument("--threads", type=int, nargs="+", default=[1, 2], help="torch thread counts")

@@ -36,7 +36,7 @@ def step_rate(env_id: str, steps: int, seed: int = 0) -> float:
 
 def main() -> None:
     """Measure every env and print a table with ratios to the gymnasium-robotics baseline."""
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--steps", type=int, default=5000, help="steps per environment")
     args = parser.parse_args()
     rates = {env_id: step_rate(env_id, args.steps) for env_id in ENV_IDS}

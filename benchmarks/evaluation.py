@@ -25,7 +25,7 @@ ENV_ID = "hrl2e/AntMazeHRL2E-v0"
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--episodes", type=int, default=20)
     parser.add_argument("--steps", type=int, default=1500, help="episode horizon (the task's: 1500)")
     parser.add_argument("--threads", type=int, default=1)

@@ -55,7 +55,7 @@ def preset_variants(learning_starts: int, seed: int = 0) -> dict[str, HAC]:
 
 
 def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--steps", type=int, default=2000, help="timed training steps per algorithm or variant")
     parser.add_argument("--learning-starts", type=int, default=1000, help="random warm-up steps (untimed)")
     parser.add_argument("--env", default="AntMaze", help="the task without --preset")

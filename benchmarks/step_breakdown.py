@@ -161,7 +161,7 @@ def env_step_ms(steps: int, seed: int = 0) -> float:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--steps", type=int, default=400, help="training steps per measurement")
     parser.add_argument("--warmup", type=int, default=200, help="training steps before measuring")
     parser.add_argument("--learning-starts", type=int, default=1000, help="random steps before learning")

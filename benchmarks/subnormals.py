@@ -35,7 +35,7 @@ def subnormals_kept() -> Iterator[None]:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--slices", type=int, default=6, help="measured slices per agent")
     parser.add_argument("--slice-steps", type=int, default=300, help="env steps per slice")
     parser.add_argument("--threads", type=int, default=1, help="torch threads")

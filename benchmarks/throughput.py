@@ -268,7 +268,7 @@ def interleaved_rates(models: dict, steps: int, untimed: int, rounds: int) -> di
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--steps", type=int, default=2000, help="measured training steps per algorithm")
     parser.add_argument("--warmup", type=int, default=200, help="training steps before the clock starts")
     parser.add_argument("--learning-starts", type=int, default=1000,

@@ -65,7 +65,7 @@ def plot(curves: dict[str, dict[str, np.ndarray]], out: Path) -> None:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("runs", nargs="+", help="label=run folder")
     parser.add_argument("--out", type=Path, default=Path("docs/results/corridor"))
     args = parser.parse_args()

@@ -199,7 +199,7 @@ def plot(found: dict, own_curves: dict, warmup: int, out: Path):
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("-f", "--folders", type=Path, nargs="+", default=[], help="zoo log folders of crossing runs to collect")
     parser.add_argument("--out", type=Path, default=Path("docs/results/fig3"))
     args = parser.parse_args()

@@ -115,7 +115,7 @@ def goal_statistics(agent: Path, env_id: str, episodes: int, seed: int) -> dict:
 def main() -> None:
     import envs
 
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--log", type=Path, nargs="+", required=True,
                         help="the training run's console output: its logs in order where it was continued with -i")
     parser.add_argument("--resumed-at", type=int, nargs="*", default=[],

@@ -65,6 +65,8 @@ def save_figure(fig, out: Path, name: str) -> None:
 
 
 def _papers_points(ax, algos: set[str], paper: Paper) -> None:
+    """The ``paper``'s points of ``algos``: those with a curve in this panel (HAC has no
+    ``authors-replan`` protocol, so its points stay off that panel)."""
     for algo, points in paper.points.items():
         if algo in algos:
             ax.plot(list(points), list(points.values()), "o--", color=colour(algo), mfc="white",
@@ -93,7 +95,8 @@ def plot_seeds(found: dict, warmup: int, env_id: str, out: Path, paper: Paper):
                 keep = steps >= warmup
                 ax.plot(steps[keep] - warmup, rates[keep], linestyle=line_style(algo, seed), color=colour(algo),
                         alpha=0.8, label=label(algo, seed))
-        _papers_points(ax, {ROWS[a][1] for a, _ in found if a in ROWS}, paper)
+        _papers_points(ax, {ROWS[a][1] for (a, _), per_protocol in found.items() if a in ROWS and protocol in per_protocol},
+                       paper)
     success_axes(fig, axes, env_id, f"{paper.figure}, every seed,")
     save_figure(fig, out, f"{paper.key}_seeds")
     return fig
@@ -112,7 +115,7 @@ def plot_means(found: dict, warmup: int, env_id: str, out: Path, paper: Paper):
                 steps, rates, seeds = means[(algo, protocol)]
                 draw_mean(ax, steps, rates, f"{ROWS[algo][0]} ({_seeds(seeds)})", ci=True, limits=(0, 1),
                           color=colour(algo))
-        _papers_points(ax, {ROWS[algo][1] for algo, _ in means}, paper)
+        _papers_points(ax, {ROWS[algo][1] for algo, p in means if p == protocol}, paper)
     success_axes(fig, axes, env_id, f"{paper.figure}, mean over seeds and its 95% bootstrap CI,")
     save_figure(fig, out, f"{paper.key}_success")
     return fig

@@ -95,7 +95,7 @@ def runs_of(folder: Path, algo: str, env_id: str) -> list[Path]:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("-f", "--folder", type=Path, nargs="+", default=[],
                         help="zoo log folders whose runs to collect, e.g. one per run (default: none, only redraw)")
     parser.add_argument("--authors-code", nargs="+", default=[], metavar="SEED=CSV",

@@ -55,7 +55,7 @@ class LearningCurve(BaseCallback):
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--algo", choices=sorted(ALGOS), default="hrl2e")
     parser.add_argument("--env", default="AntMaze", help=f"one of {sorted(envs.ENV_IDS)} or a gymnasium id")
     parser.add_argument("--steps", type=int, default=100_000)

@@ -47,7 +47,7 @@ def render_task(env_id: str, size: int = 480, view: dict | None = None) -> np.nd
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--out", type=pathlib.Path, default=pathlib.Path("docs/tasks"))
     parser.add_argument("--size", type=int, default=480)
     args = parser.parse_args()

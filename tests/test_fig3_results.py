@@ -244,6 +244,17 @@ def test_the_papers_points_are_those_of_the_tasks_panel():
         fig3_files.paper_for("hrl2e/AntPush-v0", "fig3e")
 
 
+def test_the_papers_points_go_only_on_the_panels_where_the_algorithm_has_a_curve(tmp_path):
+    _seeds(tmp_path, "hiro", {0: [0.0, 0.0, 0.05]})
+    _write(tmp_path / "hac_seed0.csv", [(step, 0.0, None, -1.0, 9.0) for step in (170_000, 240_000, 310_000)])  # HAC: `hrl2e` only
+    found = fig3_files.curves(tmp_path)
+    for draw in (fig3_plots.plot_means, fig3_plots.plot_seeds):
+        fig = draw(found, WARMUP, "hrl2e/AntPush-v0", tmp_path, fig3_files.PAPERS["fig3b"])
+        hrl2e_panel, replan_panel = ({line.get_label() for line in ax.get_lines()} for ax in fig.axes)
+        assert {"paper, HIRO (mean of 5)", "paper, HAC (mean of 5)"} <= hrl2e_panel, draw.__name__
+        assert "paper, HIRO (mean of 5)" in replan_panel and "paper, HAC (mean of 5)" not in replan_panel, draw.__name__
+
+
 def test_the_figure_and_tables_switch_to_the_panel_given(tmp_path):
     _seeds(tmp_path, "hiro", {0: [0.0, 0.0, 0.05]})  # 70k, 140k and 210k after the warm-up
     found = fig3_files.curves(tmp_path)

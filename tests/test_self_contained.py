@@ -4,7 +4,7 @@
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-CHECKED = ["sb3_hrl2e", "envs", "docs", "zoo_configs", "README.md", "tests"]
+CHECKED = ["sb3_hrl2e", "envs", "docs", "zoo_configs", "scripts", "benchmarks", "README.md", "tests"]
 FORBIDDEN = (b"shared/", b"REFERENCE.md", b"HRL2E-paper.txt")
 
 
