@@ -22,6 +22,10 @@ COLOURS = {"hrl2e": "tab:red", "hiro": "tab:blue", "hac": "tab:purple", AUTHORS_
 # dash; then again), so that five seeds in one colour stay apart; dotted is the earlier runs'.
 SEED_STYLES = ("-", "--", "-.", (0, (3, 1, 1, 1, 1, 1)), (0, (8, 2)))
 EARLIER_STYLE = ":"
+#: a panel's legend with more entries than this goes below the panel (the per-seed figures)
+LEGEND_INSIDE = 8
+LEGEND_COLUMNS = 2
+LEGEND_ROW_INCHES = 0.17
 
 
 def label(algo: str, seed: int) -> str:
@@ -73,13 +77,27 @@ def _papers_points(ax, algos: set[str], paper: Paper) -> None:
                     label=f"paper, {algo.upper()} (mean of 5)")
 
 
+def _legend(ax) -> int:
+    """The panel's legend: in its upper left corner when it has at most :data:`LEGEND_INSIDE`
+    entries, else below the panel in :data:`LEGEND_COLUMNS` columns of smaller type, off the curves
+    and no wider than the panel. Returns the number of legend rows below the panel."""
+    entries = len(ax.get_legend_handles_labels()[0])
+    if entries <= LEGEND_INSIDE:
+        if entries:  # none in a folder with no runs yet
+            ax.legend(loc="upper left", fontsize=7)
+        return 0
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=LEGEND_COLUMNS, fontsize=6)
+    return -(-entries // LEGEND_COLUMNS)
+
+
 def success_axes(fig, axes, env_id: str, title: str) -> None:
+    rows_below = 0
     for ax, protocol in zip(axes, PROTOCOLS):
         ax.set_title(f"{protocol!r} protocol")
         ax.set_xlabel("steps after the random warm-up (the paper's x axis)")
         ax.grid(alpha=0.3)
-        if ax.get_legend_handles_labels()[0]:  # none in a folder with no runs yet
-            ax.legend(loc="upper left", fontsize=7)
+        rows_below = max(rows_below, _legend(ax))
+    fig.set_figheight(fig.get_figheight() + LEGEND_ROW_INCHES * rows_below)
     axes[0].set_ylabel("success rate (20 deterministic episodes)")
     axes[0].set_ylim(-0.03, 1.03)
     fig.suptitle(f"{title} on {env_id}")

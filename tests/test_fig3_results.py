@@ -255,6 +255,29 @@ def test_the_papers_points_go_only_on_the_panels_where_the_algorithm_has_a_curve
         assert "paper, HIRO (mean of 5)" in replan_panel and "paper, HAC (mean of 5)" not in replan_panel, draw.__name__
 
 
+def test_a_long_legend_goes_below_the_panel_off_the_curves_and_a_short_one_stays_inside(tmp_path):
+    _seeds(tmp_path, "hrl2e", {seed: [0.0, 0.5, 1.0] for seed in range(5)})
+    _seeds(tmp_path, "hiro", {seed: [0.0, 0.5, 1.0] for seed in range(4)})
+    _seeds(tmp_path, "authors-code-earlier", {1: [0.0, 0.0, 0.0]})  # the longest label
+    found = fig3_files.curves(tmp_path)
+    many = fig3_plots.plot_seeds(found, WARMUP, "hrl2e/AntMazeHRL2E-v0", tmp_path, fig3_files.PAPERS["fig3a"])
+    few = fig3_plots.plot_means(found, WARMUP, "hrl2e/AntMazeHRL2E-v0", tmp_path, fig3_files.PAPERS["fig3a"])
+    many.canvas.draw()
+    few.canvas.draw()
+    for ax in many.axes:  # 10 runs and 2 paper curves: 12 entries, 6 rows below the panel
+        legend, label = ax.get_legend().get_window_extent(), ax.xaxis.label.get_window_extent()
+        assert legend.y1 < label.y0 and len(ax.get_legend().get_texts()) == 12  # below the x axis's label
+        assert legend.y0 >= 0, "the legend is cut off at the figure's bottom"
+    left, right = (ax.get_legend().get_window_extent() for ax in many.axes)
+    assert 0 <= left.x0 and left.x1 < right.x0 and right.x1 <= many.bbox.width  # side by side, within the figure
+    assert many.axes[0].get_window_extent().width > 0.95 * few.axes[0].get_window_extent().width  # the panels keep their width
+    assert many.get_figheight() == pytest.approx(4 + 6 * fig3_plots.LEGEND_ROW_INCHES)
+    for ax in few.axes:  # 2 means and 2 paper curves
+        legend, panel = ax.get_legend().get_window_extent(), ax.get_window_extent()
+        assert panel.y0 < legend.y0 < legend.y1 < panel.y1 and panel.x0 < legend.x0 < (panel.x0 + panel.x1) / 2
+    assert few.get_figheight() == 4
+
+
 def test_the_figure_and_tables_switch_to_the_panel_given(tmp_path):
     _seeds(tmp_path, "hiro", {0: [0.0, 0.0, 0.05]})  # 70k, 140k and 210k after the warm-up
     found = fig3_files.curves(tmp_path)
